@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.20)
+project(trusmesh VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TRUSMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TRUSMESH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(TRUSMESH_BUILD_STUDIO "Build the Qt/VTK studio (needs Qt5 and VTK's Qt module)" ON)
+
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Layering (see README "Architecture"):
+#   vspring -> Eigen only
+#   core    -> vspring (+ CGAL for robust predicates), no Qt
+#   io      -> core, VTK, ITK, nlohmann-json, no Qt
+#   app     -> everything, the only place that knows Qt
+add_subdirectory(vspring)
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(app)
+
+if(TRUSMESH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TRUSMESH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

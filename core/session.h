@@ -1,0 +1,68 @@
+// core/session.h — a contour session as plain data: what the clinician drew
+// and how it is to be fitted. No I/O here (io/session_json.h reads and writes
+// it) and no Qt.
+#pragma once
+
+#include "vspring/deform.h"
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace trusmesh {
+
+/// A slice plane in world coordinates (LPS, mm).
+struct Plane {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< a point on the plane, world mm
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal, world
+};
+
+/// Fields of a JSON object that this version does not know, kept verbatim so
+/// that a re-save does not lose what another tool wrote: key -> serialized
+/// JSON value (compact text).
+using ExtraFields = std::map<std::string, std::string>;
+
+/// One contour as stored in a session.
+struct Contour {
+  int id = 0;                          ///< unique within the session, > 0
+  bool closed = false;                 ///< a full loop (true) or a partial stretch (false)
+  std::optional<Plane> plane;          ///< the slice it was drawn on, if known
+  std::vector<Eigen::Vector3d> points; ///< world mm, in drawing order
+  ExtraFields extra;                   ///< unknown fields of this contour object
+};
+
+/// The image the contours were drawn on.
+struct ImageRef {
+  std::string path;    ///< relative to the session file's folder (or absolute)
+  std::string sha256;  ///< lowercase hex of the file's bytes; empty if unknown
+  ExtraFields extra;
+};
+
+/// Display settings saved with the session.
+struct Display {
+  double window = 255;
+  double level = 127.5;
+  ExtraFields extra;
+};
+
+/// A whole session (format "trusmesh.session", version 1; see
+/// docs/session-format.md).
+struct Session {
+  static constexpr int kFormatVersion = 1;
+  std::optional<ImageRef> image;
+  std::optional<Display> display;
+  std::vector<Contour> contours;
+  /// Fit options stored in the session ("fit" object); absent fields keep
+  /// vspring's defaults. `observer` is never stored.
+  vspring::FitOptions fit;
+  bool has_fit = false;        ///< whether the file had a "fit" object
+  ExtraFields fit_extra;       ///< unknown fields inside "fit"
+  ExtraFields extra;           ///< unknown top-level fields
+};
+
+/// The contours in the fitter's form (world mm), in session order.
+std::vector<vspring::Contour> to_fit_input(const Session& session);
+
+}  // namespace trusmesh

@@ -1,0 +1,10 @@
+# The fitting library: depends on Eigen only.
+add_library(vspring
+  mesh.cpp
+  template.cpp
+  deform.cpp
+  subdivision.cpp
+  validate.cpp
+)
+target_include_directories(vspring PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vspring PUBLIC Eigen3::Eigen)

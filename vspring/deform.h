@@ -1,0 +1,112 @@
+// vspring/deform.h — V-Spring fitting of the quad-sphere template to 3D
+// contour polylines (seed Sec. 2.2.3, Eqs. 1–8), with Catmull–Clark
+// refinement and a re-fit at each level. docs/method.md says how the printed
+// equations were made sound and why.
+#pragma once
+
+#include "vspring/mesh.h"
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vspring {
+
+/// One user-drawn contour: a 3D polyline in world mm, open (a partial
+/// stretch of boundary) or closed (a full loop).
+struct Contour {
+  Points points;        ///< #P by 3, world mm, in drawing order
+  bool closed = false;  ///< true if the last point connects to the first
+};
+
+/// Everything that steers a fit. Every field has a working default.
+struct FitOptions {
+  int resolution = 8;               ///< template quads per cube-face edge: 6 n^2 quads (8 -> 384)
+  int levels = 1;                   ///< Catmull–Clark levels after the base fit (0, 1, 2: 384 / 1,536 / 6,144 quads)
+  double normal_spring = 0.5;       ///< alpha: weight of the normal V-spring, Eqs. 1–2 (curvature equalising)
+  double tangential_spring = 0.3;   ///< beta: weight of the tangential spring, Eqs. 3–4 (vertex spacing)
+  double external_spring = 0.8;     ///< gamma: weight of the contour springs, Eqs. 5–7
+  double sample_spacing_mm = 0.5;   ///< contours are resampled to this even arc-length spacing
+  double tolerance_mm = 1e-3;       ///< stop when no vertex moved more than this in one iteration
+  int max_iterations = 400;         ///< iteration cap per level
+  bool robust = true;               ///< down-weight contour points that disagree with the consensus
+  double robust_scale_mm = 2.0;     ///< residual at which a point's weight has halved (Cauchy weight)
+  /// Called after every iteration with (level, iteration, current mesh);
+  /// return false to cancel (the fit then throws vspring::Cancelled).
+  /// Level -1 is the coarse warm-up before the template level.
+  std::function<bool(int level, int iteration, const QuadMesh& mesh)> observer;
+};
+
+/// What a fit did.
+struct FitReport {
+  int iterations = 0;                 ///< all levels, warm-up included
+  std::vector<int> iterations_per_level;  ///< base level first
+  bool converged = false;             ///< last level reached tolerance_mm before max_iterations
+  double residual_rms_mm = 0;         ///< RMS distance of the (resampled) contour points to the final surface
+  double residual_max_mm = 0;         ///< largest such distance
+  double fit_ms = 0;                  ///< wall time of the fit in this process
+  int contour_points = 0;             ///< points after resampling
+  bool warm_started = false;          ///< started from a previous result (Solver only)
+  std::vector<std::string> warnings;  ///< e.g. contours cover only part of the shape
+};
+
+struct FitResult {
+  QuadMesh mesh;       ///< the refined surface, world mm, closed, outward
+  QuadMesh base_mesh;  ///< the fitted template before refinement (resolution n)
+  FitReport report;
+};
+
+/// Checks contours the way a fit would and throws InputError for: fewer
+/// than 2 contours, a contour with fewer than 2 points, a non-finite or
+/// absurd (|x| > 1e5 mm) coordinate, all points collinear, all points on one
+/// plane. Returns the warnings a fit would report (partial coverage).
+std::vector<std::string> check_contours(const std::vector<Contour>& contours);
+
+/// Resamples a polyline (world mm) to an even arc-length spacing, keeping
+/// its end points (open) or closing the loop (closed). A polyline shorter
+/// than the spacing is returned as its two end points (open) or its points.
+Points resample_polyline(const Points& points, bool closed, double spacing_mm);
+
+/// Fits the template to the contours, one shot (seed Step 2): initial
+/// ellipsoid from the contours, V-Spring deformation (Eq. 8) coarse to fine,
+/// then `levels` Catmull–Clark steps each followed by a re-fit. Throws
+/// InputError (see check_contours) or Cancelled.
+FitResult fit_contours(const std::vector<Contour>& contours, const FitOptions& options = {});
+
+/// A reusable fitter for interactive use: it keeps its last base mesh and
+/// starts the next fit from it when the resolution is unchanged, so that
+/// adding one contour costs a few iterations instead of a fit from scratch.
+/// Not thread-safe: use one Solver per thread.
+class Solver {
+ public:
+  explicit Solver(FitOptions options = {});
+  ~Solver();
+  Solver(Solver&&) noexcept;
+  Solver& operator=(Solver&&) noexcept;
+
+  /// Fits, warm-starting from the previous result where possible. Same
+  /// errors as fit_contours; on an error the previous state is kept.
+  FitResult fit(const std::vector<Contour>& contours);
+  /// Forgets the previous result: the next fit starts from the template.
+  void reset();
+  const FitOptions& options() const;
+  /// Changes options; a changed resolution drops the warm start.
+  void set_options(const FitOptions& options);
+  /// The previous result's base mesh, if any.
+  const std::optional<QuadMesh>& last_base_mesh() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// Distance from each point (#P by 3, world mm) to a closed triangle mesh,
+/// by local search from the nearest vertex; exact for points whose nearest
+/// surface point lies in a triangle incident to a vertex within two rings of
+/// the nearest vertex (always the case for points near a smooth fitted
+/// surface). Used for residuals; use core's metrics for evaluation.
+std::vector<double> point_surface_distances(const TriMesh& mesh, const Points& points);
+
+}  // namespace vspring
