@@ -2,6 +2,9 @@
 find_package(CGAL REQUIRED)
 add_library(trusmesh_core
   session.cpp
+  mesh_check.cpp
+  surface_distance.cpp
+  shapes.cpp
 )
 target_include_directories(trusmesh_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trusmesh_core PUBLIC vspring PRIVATE CGAL::CGAL)

@@ -1,8 +1,25 @@
 # Files: sessions (JSON), meshes (VTK), images (ITK, later). No Qt.
 find_package(nlohmann_json REQUIRED)
-find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOGeometry IOPLY IOXML)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of image files
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOGeometry IOPLY IOXML FiltersCore FiltersGeneral)
+# ITK for label maps (label_surface). Debian's ITKConfig loads every module it
+# was built with, and ITKHDF5 does find_package(HDF5 COMPONENTS CXX C), which
+# needs the C language enabled. Targets carry their include directories.
+enable_language(C)
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIOMeta ITKIONRRD
+             ITKSmoothing ITKImageGrid ITKImageFunction ITKTransform)
+add_library(trusmesh_itk INTERFACE)  # also for tests that write images
+target_include_directories(trusmesh_itk INTERFACE ${ITK_INCLUDE_DIRS})
+target_link_libraries(trusmesh_itk INTERFACE ${ITK_LIBRARIES})
+# ITK headers bundle Eigen 3.3 (itkeigen/); make them use the project's Eigen so
+# that one translation unit never mixes two Eigen versions.
+target_compile_definitions(trusmesh_itk INTERFACE ITK_USE_SYSTEM_EIGEN)
+target_link_libraries(trusmesh_itk INTERFACE Eigen3::Eigen)
 add_library(trusmesh_io
   atomic_file.cpp
+  label_surface.cpp
+  mesh_io.cpp
+  session_json.cpp
 )
 target_include_directories(trusmesh_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trusmesh_io PUBLIC trusmesh_core PRIVATE nlohmann_json::nlohmann_json ${VTK_LIBRARIES})
+target_link_libraries(trusmesh_io PUBLIC trusmesh_core PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto ${VTK_LIBRARIES} trusmesh_itk)

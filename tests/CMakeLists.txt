@@ -14,6 +14,18 @@ function(trusmesh_test name)
 endfunction()
 
 # --- vspring ---------------------------------------------------------------
+trusmesh_test(template_test SOURCES template_test.cpp LIBS vspring)
+trusmesh_test(deform_test SOURCES deform_test.cpp LIBS vspring)
+trusmesh_test(validate_test SOURCES validate_test.cpp LIBS vspring)
 # --- core ------------------------------------------------------------------
+trusmesh_test(mesh_check_test SOURCES mesh_check_test.cpp LIBS trusmesh_core)
+trusmesh_test(surface_distance_test SOURCES surface_distance_test.cpp LIBS trusmesh_core)
+trusmesh_test(shapes_test SOURCES shapes_test.cpp LIBS trusmesh_core)
 # --- io --------------------------------------------------------------------
+find_package(nlohmann_json REQUIRED)  # the tests compare JSON documents
+trusmesh_test(session_json_test SOURCES session_json_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json)
+trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io)
+trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 # --- app / command line ----------------------------------------------------
+trusmesh_test(cli_test SOURCES cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(cli_test trusmesh)  # runs the binary

@@ -32,7 +32,8 @@ struct FitOptions {
   double tolerance_mm = 1e-3;       ///< stop when no vertex moved more than this in one iteration
   int max_iterations = 400;         ///< iteration cap per level
   bool robust = true;               ///< down-weight contour points that disagree with the consensus
-  double robust_scale_mm = 2.0;     ///< residual at which a point's weight has halved (Cauchy weight)
+  double robust_scale_mm = 2.0;     ///< disagreement at which a point's or contour's weight has halved (Cauchy weight)
+  double consensus_window_mm = 15;  ///< crossings of two contours further apart than this are not compared
   /// Called after every iteration with (level, iteration, current mesh);
   /// return false to cancel (the fit then throws vspring::Cancelled).
   /// Level -1 is the coarse warm-up before the template level.
@@ -48,6 +49,7 @@ struct FitReport {
   double residual_max_mm = 0;         ///< largest such distance
   double fit_ms = 0;                  ///< wall time of the fit in this process
   int contour_points = 0;             ///< points after resampling
+  std::vector<double> contour_weights;  ///< per input contour: consensus weight in (0, 1] (1 = agrees with its crossings)
   bool warm_started = false;          ///< started from a previous result (Solver only)
   std::vector<std::string> warnings;  ///< e.g. contours cover only part of the shape
 };

@@ -1,0 +1,37 @@
+// app/cli/commands.h — the subcommands of the `trusmesh` command line. Each
+// lives in its own cmd_<name>.cpp: it registers its options on the parent
+// CLI11 app and returns the action main() runs if it was chosen. Actions
+// return the exit code and throw for bad input; main() turns exceptions into
+// one "error: ..." line on stderr and exit code 2 (see main.cpp).
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace trusmesh::cli {
+
+/// Exit codes shared by every subcommand.
+enum Exit : int {
+  kExitOk = 0,        ///< done; for `check`: the mesh is valid
+  kExitFailed = 1,    ///< ran, but the result is not valid (e.g. a mesh with holes)
+  kExitBadInput = 2,  ///< unreadable or invalid input, bad arguments, unwritable output
+  kExitInternal = 3,  ///< an unexpected internal error (a bug)
+};
+
+/// A registered subcommand: its CLI11 node and what to run if it was parsed.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command add_fit_command(CLI::App& parent);    ///< `trusmesh fit SESSION.json -o OUT.stl`
+Command add_check_command(CLI::App& parent);  ///< `trusmesh check MESH`
+
+/// "0.1.0" (the project version).
+std::string version();
+
+}  // namespace trusmesh::cli

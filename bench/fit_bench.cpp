@@ -1,0 +1,79 @@
+// Fitting speed (issue: <= 10 ms for 384 quads, <= 50 ms at the default
+// level, 20–30 partial contours of ~1,500–3,000 points, one core).
+//   build/bench/fit_bench --benchmark_min_time=1
+// Input: partial contours (scheme 3) cut from the prostate-like shape.
+#include "core/session.h"
+#include "core/shapes.h"
+#include "vspring/deform.h"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+std::vector<vspring::Contour> contours(int planes, double spacing_mm) {
+  static const vspring::TriMesh truth = trusmesh::shape_mesh(trusmesh::prostate_like_shape({10, -20, 35}), 64);
+  trusmesh::SampleOptions s;
+  s.scheme = trusmesh::Scheme::ObliquePartial;
+  s.count = planes;
+  s.seed = 3;
+  s.spacing_mm = spacing_mm;
+  trusmesh::Session session;
+  session.contours = trusmesh::sample_contours(truth, s);
+  return trusmesh::to_fit_input(session);
+}
+
+void report(benchmark::State& state, const vspring::FitResult& r, const std::vector<vspring::Contour>& cs) {
+  state.counters["contours"] = static_cast<double>(cs.size());
+  state.counters["points"] = r.report.contour_points;
+  state.counters["quads"] = static_cast<double>(r.mesh.F.rows());
+  state.counters["iterations"] = r.report.iterations;
+}
+
+// Levels 0, 1, 2 on ~25 partial contours (16 planes, 1–2 arcs each).
+void BM_FitLevels(benchmark::State& state) {
+  const auto cs = contours(16, 0.5);
+  vspring::FitOptions o;
+  o.levels = static_cast<int>(state.range(0));
+  vspring::FitResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  report(state, r, cs);
+}
+BENCHMARK(BM_FitLevels)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// Growth with the number of contour points at the default level: denser
+// sampling of the same contours.
+void BM_FitPoints(benchmark::State& state) {
+  const double spacing = 1.0 / static_cast<double>(state.range(0));  // points per mm
+  const auto cs = contours(16, 0.1);
+  vspring::FitOptions o;
+  o.sample_spacing_mm = spacing;
+  vspring::FitResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  report(state, r, cs);
+}
+BENCHMARK(BM_FitPoints)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+
+// The studio's case: one more contour on top of a fitted session, warm start.
+void BM_WarmRefit(benchmark::State& state) {
+  auto cs = contours(16, 0.5);
+  const vspring::Contour extra = cs.back();
+  cs.pop_back();
+  vspring::Solver solver;
+  solver.fit(cs);
+  const auto base = *solver.last_base_mesh();
+  cs.push_back(extra);
+  vspring::FitResult r;
+  for (auto _ : state) {
+    state.PauseTiming();
+    vspring::Solver s;
+    s.fit({cs.begin(), cs.end() - 1});
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(r = s.fit(cs));
+  }
+  report(state, r, cs);
+}
+BENCHMARK(BM_WarmRefit)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,484 @@
+// Tests of io/mesh_io: round trips in the four formats, headers, the STL
+// triangulation rule, and every way a file can be wrong.
+#include "io/mesh_io.h"
+
+#include "vspring/validate.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using trusmesh::io::FileError;
+using trusmesh::io::read_mesh;
+using trusmesh::io::write_mesh;
+using vspring::QuadMesh;
+using vspring::TriMesh;
+
+// A fresh folder per test.
+class MeshIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("trusmesh_mesh_io_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void put_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// A cube-sphere quad mesh with coordinates that are not short decimals, far
+// from the origin (world mm, as a scanner gives them).
+QuadMesh test_quads(int n = 6) {
+  std::map<std::tuple<int, int, int>, int> index;
+  std::vector<Eigen::RowVector3d> points;
+  const Eigen::RowVector3d center(-112.0 / 3.0, 251.123456789012345, -1007.7);
+  auto vertex = [&](int x, int y, int z) {
+    auto [it, inserted] = index.emplace(std::make_tuple(x, y, z), static_cast<int>(points.size()));
+    if (inserted) {
+      const Eigen::RowVector3d p(2.0 * x / n - 1, 2.0 * y / n - 1, 2.0 * z / n - 1);
+      points.push_back(center + std::sqrt(2.0) * 10.0 * p.normalized().cwiseProduct(Eigen::RowVector3d(1.5, 1.0, 0.8)));
+    }
+    return it->second;
+  };
+  std::vector<Eigen::RowVector4i> quads;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sign : {-1, 1}) {
+      int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      if (sign < 0) std::swap(u, v);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int a, int b) {
+            int c[3];
+            c[axis] = sign > 0 ? n : 0;
+            c[u] = a;
+            c[v] = b;
+            return vertex(c[0], c[1], c[2]);
+          };
+          quads.emplace_back(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+        }
+    }
+  QuadMesh m;
+  m.V.resize(static_cast<Eigen::Index>(points.size()), 3);
+  for (size_t i = 0; i < points.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = points[i];
+  m.F.resize(static_cast<Eigen::Index>(quads.size()), 4);
+  for (size_t i = 0; i < quads.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = quads[i];
+  return m;
+}
+
+TriMesh split02(const QuadMesh& q) {
+  TriMesh t;
+  t.V = q.V;
+  t.F.resize(2 * q.F.rows(), 3);
+  for (Eigen::Index f = 0; f < q.F.rows(); ++f) {
+    t.F.row(2 * f) << q.F(f, 0), q.F(f, 1), q.F(f, 2);
+    t.F.row(2 * f + 1) << q.F(f, 0), q.F(f, 2), q.F(f, 3);
+  }
+  return t;
+}
+
+// A read-back fan of quads: triangles 2q and 2q+1 are (a,b,c) and (a,c,d).
+void expect_quads_survived(const QuadMesh& q, const TriMesh& t) {
+  ASSERT_EQ(t.V.rows(), q.V.rows());
+  ASSERT_EQ(t.F.rows(), 2 * q.F.rows());
+  EXPECT_EQ(t.F, split02(q).F);
+}
+
+// ---------------------------------------------------------------------------
+
+TEST_F(MeshIoTest, FormatForExtension) {
+  using trusmesh::io::MeshFormat;
+  EXPECT_EQ(trusmesh::io::mesh_format_for("a/b.stl"), MeshFormat::STL);
+  EXPECT_EQ(trusmesh::io::mesh_format_for("x.OBJ"), MeshFormat::OBJ);
+  EXPECT_EQ(trusmesh::io::mesh_format_for("x.Ply"), MeshFormat::PLY);
+  EXPECT_EQ(trusmesh::io::mesh_format_for("x.vtp"), MeshFormat::VTP);
+  try {
+    trusmesh::io::mesh_format_for("dir/mesh.xyz");
+    FAIL() << "no throw";
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), "dir/mesh.xyz");
+    EXPECT_NE(std::string(e.what()).find("unsupported mesh format '.xyz' (use .stl, .obj, .ply or .vtp)"),
+              std::string::npos);
+  }
+  EXPECT_THROW(trusmesh::io::mesh_format_for("noextension"), FileError);
+}
+
+TEST_F(MeshIoTest, ObjPlyVtpRoundTripExactlyAndKeepQuads) {
+  const QuadMesh q = test_quads();
+  for (const char* ext : {".obj", ".ply", ".vtp", ".OBJ"}) {
+    SCOPED_TRACE(ext);
+    const std::string p = path(std::string("mesh") + ext);
+    write_mesh(p, q, "trusmesh test header");
+    const TriMesh t = read_mesh(p);
+    expect_quads_survived(q, t);
+    EXPECT_EQ(t.V, q.V);  // bit-exact
+    EXPECT_TRUE(vspring::mesh_stats(t).watertight());
+  }
+  // The files themselves hold quads.
+  const std::string obj = bytes_of(path("mesh.obj"));
+  std::istringstream lines(obj);
+  int quad_lines = 0, faces = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("f ", 0) != 0) continue;
+    ++faces;
+    std::istringstream ls(line.substr(2));
+    int n = 0;
+    for (std::string tok; ls >> tok;) ++n;
+    if (n == 4) ++quad_lines;
+  }
+  EXPECT_EQ(faces, q.F.rows());
+  EXPECT_EQ(quad_lines, q.F.rows());
+  const std::string ply = bytes_of(path("mesh.ply"));
+  EXPECT_NE(ply.find("element face " + std::to_string(q.F.rows()) + "\n"), std::string::npos);
+  EXPECT_NE(ply.find("property double x\n"), std::string::npos);
+  const std::string vtp = bytes_of(path("mesh.vtp"));
+  EXPECT_NE(vtp.find("NumberOfPolys=\"" + std::to_string(q.F.rows()) + "\""), std::string::npos);
+}
+
+TEST_F(MeshIoTest, TriangleMeshRoundTrips) {
+  const TriMesh t = split02(test_quads(4));
+  for (const char* ext : {".obj", ".ply", ".vtp"}) {
+    SCOPED_TRACE(ext);
+    const std::string p = path(std::string("tri") + ext);
+    write_mesh(p, t);
+    const TriMesh r = read_mesh(p);
+    EXPECT_EQ(r.V, t.V);
+    EXPECT_EQ(r.F, t.F);
+  }
+}
+
+TEST_F(MeshIoTest, HeadersAreStored) {
+  const QuadMesh q = test_quads(2);
+  write_mesh(path("h.stl"), q, "patient 12 prostate fit");
+  const std::string stl = bytes_of(path("h.stl"));
+  ASSERT_GE(stl.size(), 84u);
+  EXPECT_EQ(stl.compare(0, 23, "patient 12 prostate fit"), 0);
+  write_mesh(path("h.obj"), q, "patient 12 prostate fit\nsecond line");
+  const std::string obj = bytes_of(path("h.obj"));
+  EXPECT_EQ(obj.rfind("# patient 12 prostate fit\n# second line\n", 0), 0u);
+  write_mesh(path("h.ply"), q, "patient 12 prostate fit");
+  EXPECT_NE(bytes_of(path("h.ply")).find("\ncomment patient 12 prostate fit\n"), std::string::npos);
+  write_mesh(path("h.vtp"), q, "patient 12 prostate fit");
+  const std::string vtp = bytes_of(path("h.vtp"));
+  EXPECT_NE(vtp.find("Name=\"comment\""), std::string::npos);
+  EXPECT_NE(vtp.find("patient 12 prostate fit"), std::string::npos);
+  // A long header is cut to STL's 80 bytes; the file stays valid.
+  write_mesh(path("long.stl"), q, std::string(200, 'x'));
+  const std::string lg = bytes_of(path("long.stl"));
+  EXPECT_EQ(lg.size(), 84u + 50u * 2u * static_cast<size_t>(q.F.rows()));
+  EXPECT_EQ(lg.compare(0, 80, std::string(80, 'x')), 0);
+  EXPECT_EQ(read_mesh(path("long.stl")).F.rows(), 2 * q.F.rows());
+}
+
+TEST_F(MeshIoTest, StlIsFloat32AndMergesVertices) {
+  const QuadMesh q = test_quads();
+  const std::string p = path("mesh.stl");
+  write_mesh(p, q);
+  const std::string bytes = bytes_of(p);
+  std::uint32_t n = 0;
+  std::memcpy(&n, bytes.data() + 80, 4);
+  EXPECT_EQ(n, 2u * q.F.rows());
+  EXPECT_EQ(bytes.size(), 84u + 50u * n);
+  const TriMesh t = read_mesh(p);
+  ASSERT_EQ(t.V.rows(), q.V.rows());  // STL stores 3 corners per facet: merged back
+  ASSERT_EQ(t.F.rows(), 2 * q.F.rows());
+  // Each read vertex is an original one, to float precision.
+  std::vector<int> original(static_cast<size_t>(t.V.rows()), -1);
+  for (Eigen::Index i = 0; i < t.V.rows(); ++i) {
+    Eigen::Index best = 0;
+    (q.V.rowwise() - t.V.row(i)).rowwise().squaredNorm().minCoeff(&best);
+    const double err = (q.V.row(best) - t.V.row(i)).norm();
+    EXPECT_LT(err, 1e-4 * q.V.row(best).norm()) << i;
+    original[static_cast<size_t>(i)] = static_cast<int>(best);
+  }
+  EXPECT_TRUE(vspring::mesh_stats(t).watertight());
+  EXPECT_NEAR(vspring::mesh_stats(t).signed_volume_mm3, vspring::mesh_stats(q).signed_volume_mm3,
+              1e-4 * vspring::mesh_stats(q).signed_volume_mm3);
+}
+
+TEST_F(MeshIoTest, StlTriangulatesAlongTheShorterDiagonal) {
+  // Separate parallelograms leaning alternately left and right: the short
+  // diagonal alternates between 0-2 and 1-3 (and is never a tie).
+  QuadMesh q;
+  const int n = 6;
+  q.V.resize(4 * n, 3);
+  q.F.resize(n, 4);
+  for (int i = 0; i < n; ++i) {
+    const double s = (i % 2) ? 1.5 : -1.5, x = 10.0 * i;
+    q.V.row(4 * i + 0) << x, 0, 0;
+    q.V.row(4 * i + 1) << x + 3, 0, 0;
+    q.V.row(4 * i + 2) << x + 3 + s, 2, 0.3;
+    q.V.row(4 * i + 3) << x + s, 2, 0.1;
+    q.F.row(i) << 4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3;
+  }
+  write_mesh(path("strip.stl"), q);
+  const TriMesh t = read_mesh(path("strip.stl"));
+  ASSERT_EQ(t.F.rows(), 2 * n);
+  // Map read vertices back to the originals by position.
+  auto original = [&](int v) {
+    Eigen::Index best = 0;
+    (q.V.rowwise() - t.V.row(v)).rowwise().squaredNorm().minCoeff(&best);
+    return static_cast<int>(best);
+  };
+  int used02 = 0, used13 = 0;
+  for (int f = 0; f < n; ++f) {
+    const int a = q.F(f, 0), b = q.F(f, 1), c = q.F(f, 2), d = q.F(f, 3);
+    const bool short02 = (q.V.row(a) - q.V.row(c)).norm() < (q.V.row(b) - q.V.row(d)).norm();
+    (short02 ? used02 : used13)++;
+    // The diagonal shows up as an edge of exactly two triangles.
+    const int u = short02 ? a : b, w = short02 ? c : d;
+    const int x = short02 ? b : a, y = short02 ? d : c;
+    int with_diag = 0, with_other = 0;
+    for (Eigen::Index k = 0; k < t.F.rows(); ++k) {
+      std::set<int> corners{original(t.F(k, 0)), original(t.F(k, 1)), original(t.F(k, 2))};
+      if (corners.count(u) && corners.count(w)) ++with_diag;
+      if (corners.count(x) && corners.count(y)) ++with_other;
+    }
+    EXPECT_EQ(with_diag, 2) << "quad " << f;
+    EXPECT_EQ(with_other, 0) << "quad " << f;
+  }
+  EXPECT_GT(used02, 0);
+  EXPECT_GT(used13, 0);
+}
+
+// --- failures --------------------------------------------------------------
+
+// Calls read_mesh and returns the FileError's message (fails if none).
+std::string read_error(const std::string& p) {
+  try {
+    read_mesh(p);
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), p);
+    EXPECT_EQ(std::string(e.what()).rfind(p + ": ", 0), 0u) << e.what();
+    if (std::getenv("TRUSMESH_SHOW_ERRORS")) std::printf("[ message  ] %s\n", e.what());
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not a FileError: " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << p << ": read without error";
+  return "";
+}
+
+TEST_F(MeshIoTest, MissingAndEmptyFiles) {
+  for (const char* ext : {".stl", ".obj", ".ply", ".vtp"}) {
+    SCOPED_TRACE(ext);
+    EXPECT_NE(read_error(path(std::string("missing") + ext)).find("no such file"), std::string::npos);
+    put_bytes(path(std::string("empty") + ext), "");
+    EXPECT_NE(read_error(path(std::string("empty") + ext)).find(": empty file"), std::string::npos);
+  }
+  put_bytes(path("mesh.xyz"), "whatever");
+  EXPECT_NE(read_error(path("mesh.xyz")).find("unsupported mesh format"), std::string::npos);
+  fs::create_directories(path("folder.stl"));
+  EXPECT_NE(read_error(path("folder.stl")).find("folder"), std::string::npos);
+}
+
+TEST_F(MeshIoTest, TruncatedFiles) {
+  const QuadMesh q = test_quads(3);
+  write_mesh(path("t.stl"), q);
+  const std::string stl = bytes_of(path("t.stl"));
+  for (size_t cut : {size_t(10), size_t(49), size_t(50), stl.size() - 84, stl.size() - 83}) {
+    SCOPED_TRACE(cut);
+    put_bytes(path("cut.stl"), stl.substr(0, stl.size() - cut));
+    read_error(path("cut.stl"));
+  }
+  put_bytes(path("cut.stl"), stl.substr(0, 84));  // a header announcing triangles, and nothing else
+  read_error(path("cut.stl"));
+
+  write_mesh(path("t.ply"), q);
+  const std::string ply = bytes_of(path("t.ply"));
+  for (size_t cut : {size_t(1), size_t(100), ply.size() / 2, ply.size() - ply.find("end_header")}) {
+    SCOPED_TRACE(cut);
+    put_bytes(path("cut.ply"), ply.substr(0, ply.size() - cut));
+    read_error(path("cut.ply"));
+  }
+
+  write_mesh(path("t.vtp"), q);
+  const std::string vtp = bytes_of(path("t.vtp"));
+  for (size_t cut : {size_t(40), size_t(200), vtp.size() / 2, vtp.size() - 40}) {
+    SCOPED_TRACE(cut);
+    put_bytes(path("cut.vtp"), vtp.substr(0, vtp.size() - cut));
+    read_error(path("cut.vtp"));
+  }
+}
+
+TEST_F(MeshIoTest, RandomBytesNeverCrash) {
+  std::mt19937 rng(2024);
+  for (int trial = 0; trial < 40; ++trial) {
+    const size_t size = 1 + rng() % (trial < 20 ? 300 : 20000);
+    std::string bytes(size, '\0');
+    for (char& c : bytes) c = static_cast<char>(rng() & 0xFF);
+    if (trial % 4 == 1) bytes.replace(0, std::min<size_t>(6, size), std::string("solid ").substr(0, std::min<size_t>(6, size)));
+    if (trial % 4 == 2) bytes.replace(0, std::min<size_t>(4, size), std::string("ply\n").substr(0, std::min<size_t>(4, size)));
+    for (const char* ext : {".stl", ".obj", ".ply", ".vtp"}) {
+      SCOPED_TRACE(std::string(ext) + " trial " + std::to_string(trial));
+      const std::string p = path(std::string("random") + ext);
+      put_bytes(p, bytes);
+      read_error(p);
+    }
+  }
+  // Printable garbage after "solid": VTK's ASCII parser must reject it.
+  put_bytes(path("text.stl"), "solid x\n facet normal 0 0 1\n outer loop\n vertex 1 2\n endloop\nendsolid\n");
+  read_error(path("text.stl"));
+  put_bytes(path("text.stl"), "solid x\nendsolid x\n");
+  EXPECT_NE(read_error(path("text.stl")).find("no polygons found"), std::string::npos);
+}
+
+TEST_F(MeshIoTest, ContentErrorsNameTheProblem) {
+  put_bytes(path("nan.obj"), "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n");
+  EXPECT_NE(read_error(path("nan.obj")).find("non-finite"), std::string::npos);
+  put_bytes(path("range.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
+  EXPECT_NE(read_error(path("range.obj")).find("line 4"), std::string::npos);
+  put_bytes(path("short.obj"), "v 0 0\n");
+  EXPECT_NE(read_error(path("short.obj")).find("line 1"), std::string::npos);
+  put_bytes(path("nofaces.obj"), "# only points\nv 0 0 0\nv 1 0 0\n");
+  EXPECT_NE(read_error(path("nofaces.obj")).find("no polygons found (not a mesh, or a truncated file)"),
+            std::string::npos);
+  put_bytes(path("noverts.ply"), "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n");
+  read_error(path("noverts.ply"));
+  put_bytes(path("notxml.vtp"), "<?xml version=\"1.0\"?>\n<Other/>\n");
+  read_error(path("notxml.vtp"));
+  put_bytes(path("bad.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                             "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  EXPECT_NE(read_error(path("bad.ply")).find("refers to vertex"), std::string::npos);
+}
+
+TEST_F(MeshIoTest, ReadsObjVariants) {
+  // Comments, normals, texture coordinates, slashes, negative indices, CRLF.
+  put_bytes(path("v.obj"),
+            "# made by hand\r\nmtllib x.mtl\r\no thing\r\nv 0 0 0\r\nv +1.5 0 0\r\nv 0 1e1 0 1.0\r\nv 0 0 -2\r\n"
+            "vt 0 0\r\nvn 0 0 1\r\ns off\r\nf 1/1/1 2/1/1 3/1/1\r\nf -4//1 -1//1 -3//1\r\nl 1 2\r\n");
+  const TriMesh t = read_mesh(path("v.obj"));
+  ASSERT_EQ(t.V.rows(), 4);
+  EXPECT_EQ(t.V(1, 0), 1.5);
+  EXPECT_EQ(t.V(2, 1), 10.0);
+  ASSERT_EQ(t.F.rows(), 2);
+  EXPECT_EQ(t.F.row(0), Eigen::RowVector3i(0, 1, 2));
+  EXPECT_EQ(t.F.row(1), Eigen::RowVector3i(0, 3, 1));
+  // A pentagon is fanned.
+  put_bytes(path("p.obj"), "v 0 0 0\nv 1 0 0\nv 2 1 0\nv 1 2 0\nv 0 1 0\nf 1 2 3 4 5\n");
+  const TriMesh p = read_mesh(path("p.obj"));
+  ASSERT_EQ(p.F.rows(), 3);
+  EXPECT_EQ(p.F.row(2), Eigen::RowVector3i(0, 3, 4));
+}
+
+TEST_F(MeshIoTest, ReadsPlyVariants) {
+  // ASCII with float vertices, extra properties and an extra element.
+  put_bytes(path("a.ply"),
+            "ply\nformat ascii 1.0\ncomment hand made\nelement vertex 4\nproperty float x\nproperty float y\n"
+            "property float z\nproperty uchar red\nelement face 1\nproperty list uchar int vertex_indices\n"
+            "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n"
+            "0 0 0 255\n1 0 0 255\n1 1 0 255\n0 1 0.5 255\n4 0 1 2 3\n0 1\n");
+  const TriMesh a = read_mesh(path("a.ply"));
+  ASSERT_EQ(a.V.rows(), 4);
+  EXPECT_EQ(a.V(3, 2), 0.5);
+  ASSERT_EQ(a.F.rows(), 2);
+  // Binary big endian, int16 count list of uint indices, double coordinates.
+  std::string be = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+                   "property double z\nelement face 1\nproperty list short uint vertex_index\nend_header\n";
+  auto put_be = [&be](const void* p, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) be += static_cast<char>(b[n - 1 - i]);
+  };
+  const double coords[9] = {0.1, 0.2, 0.3, 1.0 / 3.0, 0, 0, 0, M_PI, 0};
+  for (double c : coords) put_be(&c, 8);
+  const std::int16_t three = 3;
+  put_be(&three, 2);
+  for (std::uint32_t i : {0u, 1u, 2u}) put_be(&i, 4);
+  put_bytes(path("be.ply"), be);
+  const TriMesh b = read_mesh(path("be.ply"));
+  ASSERT_EQ(b.V.rows(), 3);
+  EXPECT_EQ(b.V(1, 0), 1.0 / 3.0);
+  EXPECT_EQ(b.V(2, 1), M_PI);
+  EXPECT_EQ(b.F.row(0), Eigen::RowVector3i(0, 1, 2));
+}
+
+// --- writing failures --------------------------------------------------------
+
+TEST_F(MeshIoTest, FailedWriteLeavesTheFileAlone) {
+  const QuadMesh good = test_quads(3);
+  for (const char* ext : {".stl", ".obj", ".ply", ".vtp"}) {
+    SCOPED_TRACE(ext);
+    const std::string p = path(std::string("keep") + ext);
+    write_mesh(p, good, "original");
+    const std::string before = bytes_of(p);
+
+    QuadMesh bad_index = good;
+    bad_index.F(5, 2) = static_cast<int>(good.V.rows());
+    QuadMesh bad_value = good;
+    bad_value.V(3, 1) = std::numeric_limits<double>::quiet_NaN();
+    for (const QuadMesh* bad : {&bad_index, &bad_value}) {
+      try {
+        write_mesh(p, *bad, "replacement");
+        ADD_FAILURE() << "no throw";
+      } catch (const FileError& e) {
+        EXPECT_EQ(e.path(), p);
+        EXPECT_EQ(std::string(e.what()).rfind(p + ": ", 0), 0u);
+      }
+      EXPECT_EQ(bytes_of(p), before);
+    }
+    EXPECT_THROW(write_mesh(p, QuadMesh{}), FileError);
+    EXPECT_EQ(bytes_of(p), before);
+  }
+  // Nothing but the kept files is left in the folder (no temporaries).
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, 4);
+}
+
+TEST_F(MeshIoTest, UnwritableLocations) {
+  const QuadMesh q = test_quads(2);
+  for (const char* ext : {".stl", ".obj", ".ply", ".vtp"}) {
+    SCOPED_TRACE(ext);
+    // No such folder; and a folder where nothing can be created (procfs,
+    // which refuses even root): the writers' own failure to open.
+    for (const std::string& p : {path("no/such/dir/m") + ext, std::string("/proc/trusmesh_test") + ext}) {
+      try {
+        write_mesh(p, q);
+        ADD_FAILURE() << p << ": no throw";
+      } catch (const FileError& e) {
+        EXPECT_EQ(e.path(), p);
+        EXPECT_EQ(std::string(e.what()).rfind(p + ": ", 0), 0u) << e.what();
+        if (std::getenv("TRUSMESH_SHOW_ERRORS")) std::printf("[ message  ] %s\n", e.what());
+      }
+    }
+  }
+  EXPECT_THROW(write_mesh(path("m.xyz"), q), FileError);
+  EXPECT_FALSE(fs::exists(path("m.xyz")));
+}
+
+}  // namespace

@@ -1,0 +1,449 @@
+// Tests of io/session_json: exact round trips, kept unknown fields, every
+// error message (file name + JSON path), atomic writes, SHA-256.
+#include "io/session_json.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using trusmesh::Contour;
+using trusmesh::Session;
+using trusmesh::io::FileError;
+using trusmesh::io::parse_session;
+using trusmesh::io::serialize_session;
+
+namespace {
+
+const std::string kSource = "my_session.json";
+
+/// A minimal valid document with the given contours array text.
+std::string doc(const std::string& contours, const std::string& more = "") {
+  return R"({"format": "trusmesh.session", "version": 1, "units": "mm", )" + more + R"("contours": )" + contours + "}";
+}
+const std::string kTwoPoints = R"({"points": [[0, 0, 0], [1, 0, 0]]})";
+
+/// Parses `text` expecting a FileError; returns its message.
+std::string error_of(const std::string& text) {
+  try {
+    parse_session(text, kSource);
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), kSource);
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for: " << text;
+  return "";
+}
+
+/// A temporary folder, removed at the end of the test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() /
+           ("trusmesh_session_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Session rich_session() {
+  Session s;
+  s.image = trusmesh::ImageRef{"images/case 1.mha", std::string(64, 'a'), {}};
+  s.display = trusmesh::Display{200.5, 90.25, {}};
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> coord(-1e5, 1e5), small(-1e-3, 1e-3);
+  for (int c = 0; c < 4; ++c) {
+    Contour k;
+    k.id = 10 + 3 * c;
+    k.closed = c % 2 == 0;
+    if (c != 3) k.plane = trusmesh::Plane{{coord(rng), 0.1, 1.0 / 3.0}, Eigen::Vector3d(1, 2, 3).normalized()};
+    for (int i = 0; i < 50; ++i) k.points.emplace_back(coord(rng), small(rng), i == 0 ? 5e-324 : std::nextafter(1.0, 2.0));
+    s.contours.push_back(k);
+  }
+  s.contours[1].points.emplace_back(-0.0, 1e5, -1e5);
+  s.has_fit = true;
+  s.fit.resolution = 12;
+  s.fit.levels = 2;
+  s.fit.normal_spring = 0.123456789012345678;
+  s.fit.tangential_spring = 0;
+  s.fit.external_spring = 1.0 / 7.0;
+  s.fit.sample_spacing_mm = 0.25;
+  s.fit.tolerance_mm = 1e-6;
+  s.fit.max_iterations = 1000;
+  s.fit.robust = false;
+  s.fit.robust_scale_mm = 3.5;
+  return s;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------ round trips
+
+TEST(SessionJson, RoundTripIsBitExact) {
+  const Session a = rich_session();
+  const std::string text = serialize_session(a);
+  const Session b = parse_session(text, kSource);
+
+  ASSERT_TRUE(b.image && b.display);
+  EXPECT_EQ(b.image->path, a.image->path);
+  EXPECT_EQ(b.image->sha256, a.image->sha256);
+  EXPECT_EQ(b.display->window, a.display->window);
+  EXPECT_EQ(b.display->level, a.display->level);
+  ASSERT_EQ(b.contours.size(), a.contours.size());
+  for (size_t c = 0; c < a.contours.size(); ++c) {
+    const Contour &x = a.contours[c], &y = b.contours[c];
+    EXPECT_EQ(y.id, x.id);
+    EXPECT_EQ(y.closed, x.closed);
+    ASSERT_EQ(y.plane.has_value(), x.plane.has_value());
+    if (x.plane) {
+      EXPECT_EQ(y.plane->origin, x.plane->origin);  // bit-exact
+      EXPECT_EQ(y.plane->normal, x.plane->normal);
+    }
+    ASSERT_EQ(y.points.size(), x.points.size());
+    for (size_t i = 0; i < x.points.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(std::signbit(y.points[i][k]), std::signbit(x.points[i][k])) << c << " " << i;
+    EXPECT_EQ(y.points, x.points);
+  }
+  EXPECT_TRUE(b.has_fit);
+  EXPECT_EQ(b.fit.resolution, 12);
+  EXPECT_EQ(b.fit.levels, 2);
+  EXPECT_EQ(b.fit.normal_spring, a.fit.normal_spring);
+  EXPECT_EQ(b.fit.tangential_spring, 0.0);
+  EXPECT_EQ(b.fit.external_spring, a.fit.external_spring);
+  EXPECT_EQ(b.fit.sample_spacing_mm, 0.25);
+  EXPECT_EQ(b.fit.tolerance_mm, 1e-6);
+  EXPECT_EQ(b.fit.max_iterations, 1000);
+  EXPECT_FALSE(b.fit.robust);
+  EXPECT_EQ(b.fit.robust_scale_mm, 3.5);
+
+  EXPECT_EQ(serialize_session(b), text);  // stable text
+}
+
+TEST(SessionJson, StreamOverloadsRoundTrip) {
+  const Session a = rich_session();
+  std::stringstream buf;
+  trusmesh::io::write_session(buf, a);
+  const Session b = trusmesh::io::read_session(buf, "memory");
+  EXPECT_EQ(serialize_session(b), serialize_session(a));
+}
+
+TEST(SessionJson, FileRoundTrip) {
+  TempDir dir;
+  const std::string path = (dir.path / "s.json").string();
+  trusmesh::io::write_session(path, rich_session());
+  EXPECT_EQ(serialize_session(trusmesh::io::read_session(path)), serialize_session(rich_session()));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()), 1);  // no temporary left
+}
+
+TEST(SessionJson, WrittenTextIsReadable) {
+  const std::string text = serialize_session(rich_session());
+  EXPECT_EQ(text.rfind(R"({
+  "format": "trusmesh.session",
+  "version": 1,
+  "units": "mm",)", 0), 0u) << text.substr(0, 200);
+  EXPECT_NE(text.find("\"points\": [\n"), std::string::npos);  // one point per line
+  EXPECT_EQ(text.back(), '\n');
+}
+
+TEST(SessionJson, NewEmptySession) {
+  const Session s = parse_session(R"({"format": "trusmesh.session", "version": 1, "contours": []})", kSource);
+  EXPECT_TRUE(s.contours.empty());
+  EXPECT_FALSE(s.image);
+  EXPECT_FALSE(s.display);
+  EXPECT_FALSE(s.has_fit);
+  EXPECT_TRUE(s.extra.empty());
+  const std::string text = serialize_session(s);
+  EXPECT_EQ(text.find("\"fit\""), std::string::npos);  // not written without has_fit
+  EXPECT_NO_THROW(parse_session(text, kSource));
+}
+
+TEST(SessionJson, DefaultsForOptionalFields) {
+  const Session s = parse_session(doc("[" + kTwoPoints + "]", R"("fit": {"levels": 2}, "display": {}, )"), kSource);
+  ASSERT_EQ(s.contours.size(), 1u);
+  EXPECT_FALSE(s.contours[0].closed);
+  EXPECT_FALSE(s.contours[0].plane);
+  EXPECT_EQ(s.contours[0].id, 1);
+  ASSERT_TRUE(s.display);
+  EXPECT_EQ(s.display->window, trusmesh::Display{}.window);
+  const vspring::FitOptions defaults;
+  EXPECT_TRUE(s.has_fit);
+  EXPECT_EQ(s.fit.levels, 2);
+  EXPECT_EQ(s.fit.resolution, defaults.resolution);
+  EXPECT_EQ(s.fit.normal_spring, defaults.normal_spring);
+  EXPECT_EQ(s.fit.robust, defaults.robust);
+  // A "fit" with some fields is written back with all of them.
+  const auto j = nlohmann::json::parse(serialize_session(s));
+  EXPECT_EQ(j["fit"]["levels"], 2);
+  EXPECT_EQ(j["fit"]["resolution"], defaults.resolution);
+  EXPECT_EQ(j["fit"].size(), 10u);
+}
+
+TEST(SessionJson, MissingIdsGetTheNextFreeId) {
+  const std::string p = R"("points": [[0, 0, 0], [1, 0, 0]])";
+  const Session s = parse_session(doc("[{" + p + "}, {\"id\": 7, " + p + "}, {" + p + "}, {\"id\": 2, " + p + "}]"), kSource);
+  ASSERT_EQ(s.contours.size(), 4u);
+  EXPECT_EQ(s.contours[0].id, 8);
+  EXPECT_EQ(s.contours[1].id, 7);
+  EXPECT_EQ(s.contours[2].id, 9);
+  EXPECT_EQ(s.contours[3].id, 2);
+}
+
+TEST(SessionJson, PlaneNormalIsNormalised) {
+  const Session s = parse_session(
+      doc(R"([{"plane": {"origin": [1, 2, 3], "normal": [0, 0, 2]}, "points": [[0, 0, 0], [1, 0, 0]]}])"), kSource);
+  ASSERT_TRUE(s.contours[0].plane);
+  EXPECT_EQ(s.contours[0].plane->normal, Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(s.contours[0].plane->origin, Eigen::Vector3d(1, 2, 3));
+}
+
+TEST(SessionJson, IntegralFloatsAreAcceptedAsIntegers) {
+  const Session s = parse_session(doc("[]", R"("fit": {"resolution": 8.0}, )"), kSource);
+  EXPECT_EQ(s.fit.resolution, 8);
+}
+
+TEST(SessionJson, Sha256IsLowercased) {
+  const Session s = parse_session(doc("[]", R"("image": {"path": "a.mha", "sha256": ")" + std::string(64, 'F') + "\"}, "), kSource);
+  EXPECT_EQ(s.image->sha256, std::string(64, 'f'));
+}
+
+// ------------------------------------------------------------ unknown fields
+
+TEST(SessionJson, UnknownFieldsAtEveryLevelAreKept) {
+  const std::string text = R"({
+    "format": "trusmesh.session", "version": 1, "units": "mm",
+    "created_by": {"tool": "other", "list": [1, 2.5, "x", null, {"deep": true}]},
+    "image": {"path": "img.mha", "sha256": "", "modality": "TRUS", "spacing_hint": [0.5, 0.5, 0.5]},
+    "display": {"window": 100, "level": 50, "colormap": "gray", "zoom": 1.25},
+    "contours": [
+      {"id": 3, "closed": true, "points": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "label": "base", "color": [255, 0, 0],
+       "plane": {"origin": [0, 0, 0], "normal": [0, 0, 1]}},
+      {"id": 4, "points": [[0, 0, 1], [1, 0, 1]], "note": null}
+    ],
+    "fit": {"levels": 1, "future_option": {"a": [1, 2]}, "experimental": false},
+    "zzz_last": 1e-300
+  })";
+  const Session s = parse_session(text, kSource);
+  EXPECT_EQ(s.extra.size(), 2u);
+  EXPECT_EQ(s.image->extra.size(), 2u);
+  EXPECT_EQ(s.display->extra.size(), 2u);
+  EXPECT_EQ(s.contours[0].extra.size(), 2u);
+  EXPECT_EQ(s.contours[1].extra.size(), 1u);
+  EXPECT_EQ(s.fit_extra.size(), 2u);
+  EXPECT_EQ(s.contours[0].extra.at("label"), "\"base\"");
+
+  const auto in = nlohmann::json::parse(text);
+  const auto out = nlohmann::json::parse(serialize_session(s));
+  for (const char* key : {"created_by", "zzz_last"}) EXPECT_EQ(out[key], in[key]) << key;
+  for (const char* key : {"modality", "spacing_hint"}) EXPECT_EQ(out["image"][key], in["image"][key]) << key;
+  for (const char* key : {"colormap", "zoom"}) EXPECT_EQ(out["display"][key], in["display"][key]) << key;
+  for (const char* key : {"label", "color"}) EXPECT_EQ(out["contours"][0][key], in["contours"][0][key]) << key;
+  EXPECT_TRUE(out["contours"][1].contains("note"));
+  EXPECT_TRUE(out["contours"][1]["note"].is_null());
+  for (const char* key : {"future_option", "experimental"}) EXPECT_EQ(out["fit"][key], in["fit"][key]) << key;
+  // And a second round changes nothing.
+  EXPECT_EQ(serialize_session(parse_session(serialize_session(s), kSource)), serialize_session(s));
+}
+
+TEST(SessionJson, BadKeptFieldsAreRefusedOnSave) {
+  Session s;
+  s.extra["broken"] = "{not json";
+  EXPECT_THROW(serialize_session(s), std::invalid_argument);
+  s.extra = {{"contours", "[]"}};  // would shadow a known field
+  EXPECT_THROW(serialize_session(s), std::invalid_argument);
+}
+
+// ------------------------------------------------------------ errors
+
+struct ErrorCase {
+  const char* name;
+  std::string text;
+  std::string expected;  // a substring of the message (after "my_session.json: ")
+};
+
+class SessionJsonError : public ::testing::TestWithParam<ErrorCase> {};
+
+TEST_P(SessionJsonError, NamesTheFileAndThePath) {
+  const std::string message = error_of(GetParam().text);
+  EXPECT_EQ(message.rfind(kSource + ": ", 0), 0u) << message;
+  EXPECT_NE(message.find(GetParam().expected), std::string::npos) << "message: " << message;
+}
+
+const std::string kP2 = R"("points": [[0, 0, 0], [1, 0, 0]])";
+/// Three good contours, then `c3` as contours[3].
+std::string with_contour3(const std::string& c3) {
+  return doc("[" + kTwoPoints + ", " + kTwoPoints + ", " + kTwoPoints + ", " + c3 + "]");
+}
+const std::string kEightPointsBadLast = R"({"points": [[0,0,0],[1,0,0],[2,0,0],[3,0,0],[4,0,0],[5,0,0],[6,0,0],)";
+
+INSTANTIATE_TEST_SUITE_P(
+    All, SessionJsonError,
+    ::testing::Values(
+        ErrorCase{"empty", "  \n", "the file is empty"},
+        ErrorCase{"syntax", "{\n  \"format\": \"trusmesh.session\",\n  \"version\": 1,,\n}", "invalid JSON at line 3, column"},
+        ErrorCase{"syntax_path", doc(R"([{"points": [[0, 0, 0] [1, 0, 0]]}])"), "(near contours[0].points[1])"},
+        ErrorCase{"truncated", R"({"format": "trusmesh.session", "version": 1, "contours": [)", "invalid JSON at line 1"},
+        ErrorCase{"not_object", "[1, 2]", "expected a JSON object at the top level, got an array of 2 values"},
+        ErrorCase{"format_missing", R"({"version": 1, "contours": []})", "format: missing"},
+        ErrorCase{"format_wrong", R"({"format": "something.else", "version": 1, "contours": []})",
+                  "format: expected \"trusmesh.session\", got string \"something.else\""},
+        ErrorCase{"version_missing", R"({"format": "trusmesh.session", "contours": []})", "version: missing"},
+        ErrorCase{"version_string", R"({"format": "trusmesh.session", "version": "1", "contours": []})",
+                  "version: expected an integer, got string \"1\""},
+        ErrorCase{"version_newer", R"({"format": "trusmesh.session", "version": 3, "contours": {"v3": "stuff"}})",
+                  "version: this file is version 3, newer than this program understands (1); update trusmesh"},
+        ErrorCase{"version_zero", R"({"format": "trusmesh.session", "version": 0, "contours": []})", "version: expected 1"},
+        ErrorCase{"units", R"({"format": "trusmesh.session", "version": 1, "units": "cm", "contours": []})",
+                  "units: only \"mm\" is supported, got string \"cm\""},
+        ErrorCase{"contours_missing", R"({"format": "trusmesh.session", "version": 1})", "contours: missing"},
+        ErrorCase{"contours_type", doc("{}"), "contours: expected an array, got an object"},
+        ErrorCase{"contour_type", doc("[" + kTwoPoints + ", 5]"), "contours[1]: expected an object, got 5"},
+        ErrorCase{"points_missing", doc(R"([{"id": 1}])"), "contours[0].points: missing"},
+        ErrorCase{"one_point", doc(R"([{"points": [[1, 2, 3]]}])"),
+                  "contours[0].points: a contour needs at least 2 points, got 1"},
+        ErrorCase{"point_shape", with_contour3(R"({"points": [[0, 0, 0], [1, 0]]})"),
+                  "contours[3].points[1]: expected [x, y, z] (an array of 3 numbers), got an array of 2 values"},
+        ErrorCase{"point_null", with_contour3(kEightPointsBadLast + R"([7, null, 0]]})"),
+                  "contours[3].points[7][1]: expected a number, got null"},
+        ErrorCase{"point_string", with_contour3(kEightPointsBadLast + R"([7, "0", 0]]})"),
+                  "contours[3].points[7][1]: expected a number, got string \"0\""},
+        ErrorCase{"point_overflow", with_contour3(kEightPointsBadLast + R"([7, 1e400, 0]]})"),
+                  "contours[3].points[7][1]: not a finite number"},
+        ErrorCase{"point_nan", with_contour3(kEightPointsBadLast + R"([NaN, 0, 0]]})"),
+                  "contours[3].points[7][0]: not a finite number ('NaN'"},
+        ErrorCase{"point_infinity", with_contour3(kEightPointsBadLast + R"([0, 0, -Infinity]]})"),
+                  "contours[3].points[7][2]: not a finite number ('-Infinity'"},
+        ErrorCase{"point_absurd", with_contour3(kEightPointsBadLast + R"([7, 0, 100000.5]]})"),
+                  "contours[3].points[7][2]: absurd coordinate 100000"},
+        ErrorCase{"id_duplicate", doc(R"([{"id": 5, )" + kP2 + R"(}, {"id": 1, )" + kP2 + R"(}, {"id": 5, )" + kP2 + "}]"),
+                  "contours[2].id: duplicate id 5 (also contours[0])"},
+        ErrorCase{"id_zero", doc(R"([{"id": 0, )" + kP2 + "}]"), "contours[0].id: must be an integer >= 1, got 0"},
+        ErrorCase{"id_negative", doc(R"([{"id": -4, )" + kP2 + "}]"), "contours[0].id: must be an integer >= 1"},
+        ErrorCase{"id_fraction", doc(R"([{"id": 1.5, )" + kP2 + "}]"), "contours[0].id: expected an integer >= 1, got 1.5"},
+        ErrorCase{"id_string", doc(R"([{"id": "a", )" + kP2 + "}]"), "contours[0].id: expected an integer >= 1"},
+        ErrorCase{"closed_type", doc(R"([{"closed": 1, )" + kP2 + "}]"), "contours[0].closed: expected true or false, got 1"},
+        ErrorCase{"plane_type", doc(R"([{"plane": [0, 0, 1], )" + kP2 + "}]"), "contours[0].plane: expected an object"},
+        ErrorCase{"plane_origin_missing", doc(R"([{"plane": {"normal": [0, 0, 1]}, )" + kP2 + "}]"),
+                  "contours[0].plane.origin: missing"},
+        ErrorCase{"plane_zero_normal", doc(R"([)" + kTwoPoints + R"(, {"plane": {"origin": [0, 0, 0], "normal": [0, 0, 0]}, )" + kP2 + "}]"),
+                  "contours[1].plane.normal: zero length"},
+        ErrorCase{"plane_absurd_origin", doc(R"([{"plane": {"origin": [0, -2e5, 0], "normal": [0, 0, 1]}, )" + kP2 + "}]"),
+                  "contours[0].plane.origin[1]: absurd coordinate"},
+        ErrorCase{"image_type", doc("[]", R"("image": "a.mha", )"), "image: expected an object, got string \"a.mha\""},
+        ErrorCase{"image_path_missing", doc("[]", R"("image": {"sha256": ""}, )"), "image.path: missing"},
+        ErrorCase{"image_path_type", doc("[]", R"("image": {"path": 3}, )"), "image.path: expected a string, got 3"},
+        ErrorCase{"image_sha", doc("[]", R"("image": {"path": "a.mha", "sha256": "abc"}, )"),
+                  "image.sha256: expected 64 hexadecimal digits"},
+        ErrorCase{"display_window", doc("[]", R"("display": {"window": 0}, )"), "display.window: must be > 0, got 0"},
+        ErrorCase{"display_level", doc("[]", R"("display": {"level": true}, )"), "display.level: expected a number, got boolean true"},
+        ErrorCase{"fit_type", doc("[]", R"("fit": [], )"), "fit: expected an object, got an array of 0 values"},
+        ErrorCase{"fit_resolution_range", doc("[]", R"("fit": {"resolution": 65}, )"),
+                  "fit.resolution: must be an integer from 1 to 64, got 65"},
+        ErrorCase{"fit_resolution_zero", doc("[]", R"("fit": {"resolution": 0}, )"), "fit.resolution: must be an integer from 1 to 64"},
+        ErrorCase{"fit_resolution_type", doc("[]", R"("fit": {"resolution": "8"}, )"),
+                  "fit.resolution: expected an integer from 1 to 64, got string \"8\""},
+        ErrorCase{"fit_levels", doc("[]", R"("fit": {"levels": 4}, )"), "fit.levels: must be an integer from 0 to 3, got 4"},
+        ErrorCase{"fit_levels_negative", doc("[]", R"("fit": {"levels": -1}, )"), "fit.levels: must be an integer from 0 to 3"},
+        ErrorCase{"fit_normal_spring", doc("[]", R"("fit": {"normal_spring": -0.1}, )"), "fit.normal_spring: must be >= 0, got -0.1"},
+        ErrorCase{"fit_tangential_spring", doc("[]", R"("fit": {"tangential_spring": null}, )"),
+                  "fit.tangential_spring: expected a number, got null"},
+        ErrorCase{"fit_external_spring", doc("[]", R"("fit": {"external_spring": -1}, )"), "fit.external_spring: must be >= 0"},
+        ErrorCase{"fit_spacing", doc("[]", R"("fit": {"sample_spacing_mm": 0}, )"), "fit.sample_spacing_mm: must be > 0, got 0"},
+        ErrorCase{"fit_tolerance", doc("[]", R"("fit": {"tolerance_mm": -1e-3}, )"), "fit.tolerance_mm: must be > 0"},
+        ErrorCase{"fit_iterations", doc("[]", R"("fit": {"max_iterations": 0}, )"), "fit.max_iterations: must be an integer >= 1, got 0"},
+        ErrorCase{"fit_robust", doc("[]", R"("fit": {"robust": "yes"}, )"), "fit.robust: expected true or false, got string \"yes\""},
+        ErrorCase{"fit_robust_scale", doc("[]", R"("fit": {"robust_scale_mm": 0}, )"), "fit.robust_scale_mm: must be > 0"}),
+    [](const ::testing::TestParamInfo<ErrorCase>& info) { return std::string(info.param.name); });
+
+TEST(SessionJson, NewerVersionMessageIsExact) {
+  EXPECT_EQ(error_of(R"({"format": "trusmesh.session", "version": 3, "contours": []})"),
+            "my_session.json: version: this file is version 3, newer than this program understands (1); update trusmesh");
+}
+
+TEST(SessionJson, MissingFileNamesIt) {
+  try {
+    trusmesh::io::read_session("/nonexistent/dir/s.json");
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), "/nonexistent/dir/s.json");
+  }
+}
+
+TEST(SessionJson, ReadErrorsNameThePath) {
+  TempDir dir;
+  const std::string path = (dir.path / "bad.json").string();
+  std::ofstream(path) << doc(R"([{"points": [[1, 2, 3]]}])");
+  try {
+    trusmesh::io::read_session(path);
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": contours[0].points: a contour needs at least 2 points, got 1");
+  }
+}
+
+// ------------------------------------------------------------ atomic writes
+
+TEST(SessionJson, FailedSerialisationLeavesTheFileUntouched) {
+  TempDir dir;
+  const fs::path path = dir.path / "s.json";
+  trusmesh::io::write_session(path.string(), rich_session());
+  const std::string before = slurp(path);
+  Session bad = rich_session();
+  bad.contours[2].points[5].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(trusmesh::io::write_session(path.string(), bad), std::invalid_argument);
+  EXPECT_EQ(slurp(path), before);
+  Session dup = rich_session();
+  dup.contours[1].id = dup.contours[0].id;
+  EXPECT_THROW(trusmesh::io::write_session(path.string(), dup), std::invalid_argument);
+  EXPECT_EQ(slurp(path), before);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()), 1);
+}
+
+TEST(SessionJson, FailedWriteLeavesTheFileUntouched) {
+  TempDir dir;
+  const fs::path file = dir.path / "not_a_folder";
+  std::ofstream(file) << "original bytes";
+  // The target's parent is a file: the write must fail and change nothing.
+  EXPECT_THROW(trusmesh::io::write_session((file / "s.json").string(), rich_session()), FileError);
+  EXPECT_THROW(trusmesh::io::write_session((dir.path / "missing" / "s.json").string(), rich_session()), FileError);
+  EXPECT_EQ(slurp(file), "original bytes");
+  // A target that is a folder is refused as well.
+  EXPECT_THROW(trusmesh::io::write_session(dir.path.string(), rich_session()), FileError);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()), 1);
+}
+
+// ------------------------------------------------------------ SHA-256
+
+TEST(Sha256, StandardVectors) {
+  using trusmesh::io::sha256_hex;
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+}
+
+TEST(Sha256, FileMatchesBytes) {
+  TempDir dir;
+  const fs::path path = dir.path / "img.raw";
+  std::string bytes(3 * (1 << 20) + 17, '\0');  // more than one read chunk
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 2654435761u) >> 13);
+  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_EQ(trusmesh::io::sha256_file(path.string()), trusmesh::io::sha256_hex(bytes));
+  EXPECT_THROW(trusmesh::io::sha256_file((dir.path / "missing.raw").string()), FileError);
+  EXPECT_THROW(trusmesh::io::sha256_file(dir.path.string()), FileError);
+}
