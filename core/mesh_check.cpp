@@ -16,7 +16,7 @@
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
 
-#include <boost/function_output_iterator.hpp>
+#include <boost/iterator/function_output_iterator.hpp>
 
 #include <array>
 #include <stdexcept>

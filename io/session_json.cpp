@@ -45,10 +45,10 @@ std::string got(const json& v) {
   return "got " + std::string(v.is_string() ? "string " : v.is_boolean() ? "boolean " : "") + text;
 }
 
+/// Shortest text that reads back as x ("100000.5", "0.001", "0").
 std::string fmt(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
+  if (std::floor(x) == x && std::abs(x) < 1e15) return std::to_string(static_cast<long long>(x));
+  return json(x).dump();
 }
 
 /// Typed access to JSON values; every failure throws FileError(source, "PATH: problem").

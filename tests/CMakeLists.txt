@@ -26,6 +26,7 @@ find_package(nlohmann_json REQUIRED)  # the tests compare JSON documents
 trusmesh_test(session_json_test SOURCES session_json_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json)
 trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io)
 trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
+trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 # --- app / command line ----------------------------------------------------
 trusmesh_test(cli_test SOURCES cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(cli_test trusmesh)  # runs the binary

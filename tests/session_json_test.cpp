@@ -329,7 +329,7 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"point_infinity", with_contour3(kEightPointsBadLast + R"([0, 0, -Infinity]]})"),
                   "contours[3].points[7][2]: not a finite number ('-Infinity'"},
         ErrorCase{"point_absurd", with_contour3(kEightPointsBadLast + R"([7, 0, 100000.5]]})"),
-                  "contours[3].points[7][2]: absurd coordinate 100000"},
+                  "contours[3].points[7][2]: absurd coordinate 100000.5 mm"},
         ErrorCase{"id_duplicate", doc(R"([{"id": 5, )" + kP2 + R"(}, {"id": 1, )" + kP2 + R"(}, {"id": 5, )" + kP2 + "}]"),
                   "contours[2].id: duplicate id 5 (also contours[0])"},
         ErrorCase{"id_zero", doc(R"([{"id": 0, )" + kP2 + "}]"), "contours[0].id: must be an integer >= 1, got 0"},

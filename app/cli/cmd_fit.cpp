@@ -1,5 +1,13 @@
 // `trusmesh fit SESSION.json -o OUT.{stl,obj,ply,vtp}`: fits the V-Spring
-// surface to a session's contours and writes it (world LPS mm).
+// surface to a session's contours and writes it (world LPS mm). Options come
+// from the session's "fit" object, overridden by --resolution / --levels.
+// Prints one summary line; warnings go to stderr as "warning: ...".
+// --report writes (atomically) a JSON object: quads, triangles (2 per quad),
+// vertices, iterations, iterations_per_level, converged, fit_ms,
+// residual_rms_mm, residual_max_mm, volume_ml, area_mm2, watertight, euler,
+// self_intersections, contours, contour_points (as drawn), resampled_points
+// (as fitted), warnings, options (the FitOptions used), session, output,
+// trusmesh_version. Nothing is written unless the fit succeeded.
 #include "app/cli/commands.h"
 
 #include "core/mesh_check.h"
