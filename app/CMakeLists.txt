@@ -5,6 +5,7 @@ add_executable(trusmesh
   cli/main.cpp
   cli/cmd_fit.cpp
   cli/cmd_check.cpp
+  cli/cmd_demo.cpp
 )
 target_include_directories(trusmesh PRIVATE ${CLI11_INCLUDE_DIR})
 target_compile_definitions(trusmesh PRIVATE TRUSMESH_VERSION="${PROJECT_VERSION}")

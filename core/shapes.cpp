@@ -418,10 +418,15 @@ std::vector<Contour> sample_contours(const vspring::TriMesh& truth, const Sample
   return out;
 }
 
+namespace {
+const Eigen::Vector3d kDemoCenter(10.0, -20.0, 35.0);
+}
+
+vspring::TriMesh demo_truth_mesh(int n) { return shape_mesh(prostate_like_shape(kDemoCenter), n); }
+
 Session demo_session(unsigned seed) {
-  const Eigen::Vector3d center(10.0, -20.0, 35.0);
-  const StarShape shape = prostate_like_shape(center);
-  const vspring::TriMesh truth = shape_mesh(shape, 48);
+  const Eigen::Vector3d center = kDemoCenter;
+  const vspring::TriMesh truth = demo_truth_mesh(48);
   const MeshSlicer slicer(truth);
   const Eigen::Vector3d centroid = truth.V.colwise().mean().transpose();
   std::mt19937 rng = stream(seed, 11);

@@ -138,4 +138,8 @@ std::vector<Contour> sample_contours(const vspring::TriMesh& truth, const Sample
 /// (has_fit false). Deterministic for a given seed.
 Session demo_session(unsigned seed = 7);
 
+/// The demo session's true surface: prostate_like_shape centred at world
+/// (10, -20, 35) mm, meshed at resolution n (shape_mesh).
+vspring::TriMesh demo_truth_mesh(int n = 64);
+
 }  // namespace trusmesh

@@ -20,6 +20,7 @@
 #include "vspring/mesh.h"
 
 #include <vtkCellArray.h>
+#include <vtkDataArray.h>
 #include <vtkErrorCode.h>
 #include <vtkFieldData.h>
 #include <vtkLogger.h>
@@ -259,10 +260,16 @@ vtkSmartPointer<vtkPolyData> to_polydata(const vspring::Points& V, const Faces& 
 
 void write_stl(const std::string& path, const std::string& tmp, const vspring::Points& V, const Faces& tris,
                const std::string& header) {
-  // 80-byte binary header: one line of text (VTK pads it).
+  // 80-byte binary header: one line of text (VTK pads it). A binary STL
+  // must not start with "solid" (readers would take it for ASCII STL, and
+  // VTK refuses it): such a header gets a leading '_'.
   std::string h = header;
   for (char& c : h)
     if (c == '\n' || c == '\r' || c == '\0') c = ' ';
+  const size_t first = h.find_first_not_of(" \t");
+  std::string lead = first == std::string::npos ? "" : h.substr(first, 5);
+  for (char& c : lead) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lead == "solid") h = "_" + h;
   if (h.size() > 80) h.resize(80);
   VtkSession vtk;
   auto writer = vtkSmartPointer<vtkSTLWriter>::New();
@@ -369,9 +376,9 @@ void write_any(const std::string& path, const vspring::Points& V, const Faces& F
 
 struct Soup {
   std::vector<std::array<double, 3>> points;
-  std::vector<int> offsets{0};  // polygon p is indices[offsets[p] .. offsets[p+1])
+  std::vector<size_t> offsets{0};  // polygon p is indices[offsets[p] .. offsets[p+1])
   std::vector<int> indices;
-  void add_polygon_end() { offsets.push_back(static_cast<int>(indices.size())); }
+  void add_polygon_end() { offsets.push_back(indices.size()); }
   size_t polygons() const { return offsets.size() - 1; }
 };
 
@@ -386,8 +393,8 @@ vspring::TriMesh finish(const std::string& path, const Soup& soup) {
       if (!std::isfinite(x)) throw FileError(path, "vertex " + std::to_string(i) + " has a non-finite coordinate");
   size_t triangles = 0;
   for (size_t p = 0; p < soup.polygons(); ++p) {
-    const int n = soup.offsets[p + 1] - soup.offsets[p];
-    if (n >= 3) triangles += static_cast<size_t>(n - 2);
+    const size_t n = soup.offsets[p + 1] - soup.offsets[p];
+    if (n >= 3) triangles += n - 2;
   }
   if (triangles == 0) throw FileError(path, "no polygons found (not a mesh, or a truncated file)");
   if (triangles > kMaxCount) throw FileError(path, "too many triangles");
@@ -421,11 +428,11 @@ vspring::TriMesh finish(const std::string& path, const Soup& soup) {
   mesh.F.resize(static_cast<Eigen::Index>(triangles), 3);
   Eigen::Index t = 0;
   for (size_t p = 0; p < soup.polygons(); ++p) {
-    const int b = soup.offsets[p], n = soup.offsets[p + 1] - b;
-    for (int k = 1; k + 1 < n; ++k) {
-      mesh.F(t, 0) = remap[static_cast<size_t>(soup.indices[static_cast<size_t>(b)])];
-      mesh.F(t, 1) = remap[static_cast<size_t>(soup.indices[static_cast<size_t>(b + k)])];
-      mesh.F(t, 2) = remap[static_cast<size_t>(soup.indices[static_cast<size_t>(b + k + 1)])];
+    const size_t b = soup.offsets[p], n = soup.offsets[p + 1] - b;
+    for (size_t k = 1; k + 1 < n; ++k) {
+      mesh.F(t, 0) = remap[static_cast<size_t>(soup.indices[b])];
+      mesh.F(t, 1) = remap[static_cast<size_t>(soup.indices[b + k])];
+      mesh.F(t, 2) = remap[static_cast<size_t>(soup.indices[b + k + 1])];
       ++t;
     }
   }
@@ -446,7 +453,24 @@ Soup soup_of(const std::string& path, vtkPolyData* pd) {
                                 std::to_string(np));
     return static_cast<int>(id);
   };
+  // A damaged file can leave offsets that run backwards or past the
+  // connectivity: check them before walking the cells.
+  auto check_cells = [&](vtkCellArray* cells) {
+    vtkDataArray* offsets = cells->GetOffsetsArray();
+    const vtkIdType n_offsets = cells->GetNumberOfOffsets();
+    if (n_offsets == 0) return;
+    if (!offsets) throw FileError(path, "damaged cell offsets");
+    double previous = 0;
+    for (vtkIdType i = 0; i < n_offsets; ++i) {
+      const double o = offsets->GetComponent(i, 0);
+      if (!(o >= previous) || (i == 0 && o != 0)) throw FileError(path, "damaged cell offsets");
+      previous = o;
+    }
+    if (previous != static_cast<double>(cells->GetNumberOfConnectivityIds()))
+      throw FileError(path, "damaged cell offsets");
+  };
   if (vtkCellArray* polys = pd->GetPolys()) {
+    check_cells(polys);
     for (vtkIdType c = 0; c < polys->GetNumberOfCells(); ++c) {
       vtkIdType n = 0;
       const vtkIdType* ids = nullptr;
@@ -456,6 +480,7 @@ Soup soup_of(const std::string& path, vtkPolyData* pd) {
     }
   }
   if (vtkCellArray* strips = pd->GetStrips()) {
+    check_cells(strips);
     for (vtkIdType c = 0; c < strips->GetNumberOfCells(); ++c) {
       vtkIdType n = 0;
       const vtkIdType* ids = nullptr;
@@ -506,7 +531,8 @@ bool parse_int(std::string_view t, Int& x) {
   return r.ec == std::errc() && r.ptr == t.data() + t.size();
 }
 
-bool is_text_byte(unsigned char c) { return c == '\t' || c == '\n' || c == '\r' || c == '\f' || (c >= 32 && c < 127); }
+// As kwsys counts text: 0x20..0x7F, \n, \r, \t.
+bool is_text_byte(unsigned char c) { return c == '\t' || c == '\n' || c == '\r' || (c >= 0x20 && c <= 0x7F); }
 
 std::uint32_t get_le32(const unsigned char* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
@@ -527,13 +553,21 @@ Soup read_stl(const std::string& path, std::uintmax_t size) {
     const auto got = static_cast<std::uintmax_t>(in.gcount());
     const bool binary_ok = got == 84 && size == 84 + 50 * static_cast<std::uintmax_t>(get_le32(head + 80));
     if (!binary_ok) {
-      // Must be ASCII: "solid" after optional blanks, and text throughout.
-      std::string text = read_text_file(path);
+      // Must be ASCII: "solid" after optional blanks, and text as VTK
+      // judges it (kwsys DetectFileType: under 5 % of the first 256 bytes
+      // outside printable ASCII, \n, \r, \t; here with some margin), so that
+      // VTK takes its ASCII parser, which stops at the end of the file.
+      std::ifstream again(path, std::ios::binary);
+      char first[256] = {};
+      again.read(first, sizeof first);
+      const auto n = static_cast<size_t>(again.gcount());
+      const std::string_view text(first, n);
       size_t i = 0;
-      while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+      while (i < n && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
       const bool solid = text.compare(i, 5, "solid") == 0;
-      const bool all_text = std::all_of(text.begin(), text.end(), [](char c) { return is_text_byte(static_cast<unsigned char>(c)); });
-      if (!solid || !all_text) {
+      const auto odd = static_cast<size_t>(std::count_if(text.begin(), text.end(), [](char c) { return !is_text_byte(static_cast<unsigned char>(c)); }));
+      const bool looks_text = n > 0 && static_cast<double>(odd) < 0.04 * static_cast<double>(n);
+      if (!solid || !looks_text) {
         if (got == 84) {
           const std::uint32_t n = get_le32(head + 80);
           throw FileError(path, "not a valid STL file: as binary STL its header promises " + std::to_string(n) +
@@ -568,13 +602,57 @@ std::string xml_attribute(std::string_view tag, const std::string& name) {
   return std::string(tag.substr(p, q - p));
 }
 
-// vtkXMLPolyDataReader trusts the sizes in a file: a damaged size field
-// makes it allocate whatever it says, and for string arrays it then writes
-// through a null pointer (VTK 9.1). So before VTK sees a file, check what it
-// would allocate against what the file can hold: every Number...="N"
-// attribute, and for raw appended data each array's block header.
-void precheck_vtp(const std::string& path) {
-  const std::string data = read_text_file(path);
+// Replaces data[from, to) by blanks: XML positions and appended offsets stay.
+void blank(std::string& data, size_t from, size_t to);
+
+// Blanks <FieldData>...</FieldData> and every type="String" array element
+// in the XML part (before `xml_end`).
+std::string blank_string_arrays(const std::string& path, std::string data, size_t xml_end) {
+  if (xml_end == std::string::npos) xml_end = data.size();
+  const size_t fd = data.find("<FieldData");
+  if (fd < xml_end) {
+    const size_t close = data.find("</FieldData>", fd);
+    const size_t self = data.find("/>", fd);
+    const size_t gt = data.find('>', fd);
+    if (gt != std::string::npos && self != std::string::npos && self + 1 == gt)
+      blank(data, fd, gt + 1);  // <FieldData/>
+    else if (close != std::string::npos && close < xml_end)
+      blank(data, fd, close + 12);
+    else
+      throw FileError(path, "damaged VTP file: unterminated <FieldData>");
+  }
+  for (const char* element : {"<DataArray", "<Array"}) {
+    const std::string closing = std::string("</") + (element + 1) + ">";
+    for (size_t p = data.find(element); p < xml_end; p = data.find(element, p + 1)) {
+      const size_t gt = data.find('>', p);
+      if (gt == std::string::npos || gt >= xml_end) break;
+      if (xml_attribute(std::string_view(data).substr(p, gt - p), "type") != "String") continue;
+      size_t end = gt + 1;
+      if (data[gt - 1] != '/') {
+        const size_t c = data.find(closing, gt);
+        if (c == std::string::npos || c >= xml_end) throw FileError(path, "damaged VTP file: unterminated array");
+        end = c + closing.size();
+      }
+      blank(data, p, end);
+    }
+  }
+  return data;
+}
+
+void blank(std::string& data, size_t from, size_t to) {
+  std::fill(data.begin() + static_cast<std::ptrdiff_t>(from), data.begin() + static_cast<std::ptrdiff_t>(to), ' ');
+}
+
+// vtkXMLPolyDataReader (VTK 9.1) trusts a file: a damaged size field makes
+// it allocate whatever it says, an unknown array type or a string array
+// whose content does not match its tuple count makes it dereference null.
+// So VTK gets the file's bytes only after this check of what it would
+// allocate (every Number...="N" attribute; each raw appended array's block
+// header), with every string array blanked out (FieldData, where our
+// "comment" lives, and any type="String" array): the mesh needs none.
+// Returns the bytes to hand to VTK.
+std::string checked_vtp_bytes(const std::string& path) {
+  std::string data = read_text_file(path);
   const size_t appended = data.find("<AppendedData");
   const std::string_view xml = std::string_view(data).substr(0, appended);
   const size_t root = xml.find("<VTKFile");
@@ -608,10 +686,11 @@ void precheck_vtp(const std::string& path) {
       throw bad(std::string(xml.substr(p + 1, eq - p - 1)) + "=" + std::string(value) + " cannot fit in " +
                 std::to_string(data.size()) + " bytes");
   }
-  if (appended == std::string::npos) return;
+  if (appended == std::string::npos) return blank_string_arrays(path, std::move(data), appended);
   const size_t tag_end = data.find('>', appended);
   if (tag_end == std::string::npos) throw bad("unterminated <AppendedData>");
-  if (xml_attribute(std::string_view(data).substr(appended, tag_end - appended), "encoding") != "raw") return;
+  if (xml_attribute(std::string_view(data).substr(appended, tag_end - appended), "encoding") != "raw")
+    return blank_string_arrays(path, std::move(data), appended);
   // As VTK finds it: blanks after the tag, then '_' (VTK would take any
   // other byte as the start of the data).
   size_t start = tag_end + 1;
@@ -670,15 +749,15 @@ void precheck_vtp(const std::string& path) {
         throw bad("array '" + name + "' claims an impossible uncompressed size");
     }
   }
+  return blank_string_arrays(path, std::move(data), appended);
 }
 
 Soup read_vtp(const std::string& path) {
-  precheck_vtp(path);
+  const std::string bytes = checked_vtp_bytes(path);
   VtkSession vtk;
   auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
-  if (!reader->CanReadFile(path.c_str()))
-    throw FileError(path, "not a VTK XML PolyData (.vtp) file" + (vtk.details().empty() ? "" : ": " + vtk.details()));
-  reader->SetFileName(path.c_str());
+  reader->ReadFromInputStringOn();
+  reader->SetInputString(bytes);
   reader->Update();
   if (reader->GetErrorCode() != vtkErrorCode::NoError || vtk.has_errors())
     throw FileError(path, vtk_problem("cannot read VTP", reader->GetErrorCode(), vtk));
@@ -741,7 +820,7 @@ Soup read_obj(const std::string& path) {
   }
   const auto nv = static_cast<long long>(soup.points.size());
   for (size_t p = 0; p < soup.polygons(); ++p)
-    for (int k = soup.offsets[p]; k < soup.offsets[p + 1]; ++k) {
+    for (size_t k = soup.offsets[p]; k < soup.offsets[p + 1]; ++k) {
       const long long i = pending[static_cast<size_t>(k)];
       if (i >= nv)
         throw FileError(path, "line " + std::to_string(face_line[p]) + ": face refers to vertex " +
@@ -856,8 +935,7 @@ class PlyBody {
     pos_ = end;
     double x = 0;
     if (t == PlyType::Float32 || t == PlyType::Float64) {
-      if (!parse_double(tok, x)) bad(tok);
-      if (t == PlyType::Float32) x = static_cast<float>(x);
+      if (!parse_double(tok, x)) bad(tok);  // kept as written, even for "float"
     } else {
       long long i = 0;
       if (!parse_int(tok, i)) bad(tok);
@@ -981,7 +1059,10 @@ Soup read_ply(const std::string& path) {
           const double v = body.value(p.type);
           if (!keep) continue;
           if (!have_vertices || !(v >= 0) || v >= static_cast<double>(soup.points.size()) || v != std::floor(v))
-            throw FileError(path, "PLY face " + std::to_string(r) + " refers to vertex " + std::to_string(v) +
+            throw FileError(path, "PLY face " + std::to_string(r) + " refers to vertex " +
+                                      (std::isfinite(v) && std::fabs(v) < 1e18 && v == std::floor(v)
+                                           ? std::to_string(static_cast<long long>(v))
+                                           : std::to_string(v)) +
                                       " but the file has " + std::to_string(soup.points.size()) +
                                       " vertices before it");
           soup.indices.push_back(static_cast<int>(v));

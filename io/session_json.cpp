@@ -31,7 +31,8 @@ const std::set<std::string> kDisplayKeys = {"window", "level"};
 const std::set<std::string> kContourKeys = {"id", "closed", "plane", "points"};
 const std::set<std::string> kFitKeys = {"resolution",        "levels",         "normal_spring",  "tangential_spring",
                                         "external_spring",   "sample_spacing_mm", "tolerance_mm", "max_iterations",
-                                        "robust",            "robust_scale_mm"};
+                                        "robust",            "robust_scale_mm",
+                                        "consensus_window_mm"};
 
 // ---------------------------------------------------------------- reading
 
@@ -245,6 +246,7 @@ void read_fit(const Reader& r, const json& fit, vspring::FitOptions& o) {
   if (auto v = get("max_iterations")) o.max_iterations = r.integer(*v, path("max_iterations"), 1, INT_MAX);
   if (auto v = get("robust")) o.robust = r.boolean(*v, path("robust"));
   if (auto v = get("robust_scale_mm")) o.robust_scale_mm = r.number_at_least(*v, path("robust_scale_mm"), 0, true);
+  if (auto v = get("consensus_window_mm")) o.consensus_window_mm = r.number_at_least(*v, path("consensus_window_mm"), 0, true);
 }
 
 Contour read_contour(const Reader& r, const json& c, const std::string& path) {
@@ -340,6 +342,7 @@ json fit_json(const vspring::FitOptions& o) {
   f["max_iterations"] = o.max_iterations;
   f["robust"] = o.robust;
   f["robust_scale_mm"] = o.robust_scale_mm;
+  f["consensus_window_mm"] = o.consensus_window_mm;
   return f;
 }
 

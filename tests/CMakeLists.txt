@@ -27,6 +27,10 @@ trusmesh_test(session_json_test SOURCES session_json_test.cpp LIBS trusmesh_io n
 trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io)
 trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
+trusmesh_test(synthetic_data_test SOURCES synthetic_data_test.cpp LIBS trusmesh_io trusmesh_core)
 # --- app / command line ----------------------------------------------------
 trusmesh_test(cli_test SOURCES cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(cli_test trusmesh)  # runs the binary
+
+# --- layering: a grep, so that a Qt include outside app/ fails the suite ----
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${PROJECT_SOURCE_DIR})

@@ -256,7 +256,9 @@ TEST(Resample, EvenSpacingKeepsEnds) {
     const double chord = (r.row(i) - r.row(i - 1)).norm();  // = arc length except across the corner
     EXPECT_LE(chord, 10.2 / 20 + 1e-9);
     EXPECT_GE(chord, 10.2 / 20 / std::sqrt(2.0) - 1e-9);
-    if (r(i, 1) == 0.0) EXPECT_NEAR(chord, 10.2 / 20, 1e-9);
+    if (r(i, 1) == 0.0) {
+      EXPECT_NEAR(chord, 10.2 / 20, 1e-9);
+    }
   }
   const Contour c = circle({0, 0, 0}, 10, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 17);
   const Points rc = resample_polyline(c.points, true, 0.5);

@@ -193,6 +193,11 @@ TEST_F(MeshIoTest, HeadersAreStored) {
   const std::string vtp = bytes_of(path("h.vtp"));
   EXPECT_NE(vtp.find("Name=\"comment\""), std::string::npos);
   EXPECT_NE(vtp.find("patient 12 prostate fit"), std::string::npos);
+  // A binary STL must not start with "solid": such a header gets a leading
+  // '_', and the file reads back as binary.
+  write_mesh(path("solid.stl"), q, "solid but binary");
+  EXPECT_EQ(bytes_of(path("solid.stl")).compare(0, 17, "_solid but binary"), 0);
+  EXPECT_EQ(read_mesh(path("solid.stl")).F.rows(), 2 * q.F.rows());
   // A long header is cut to STL's 80 bytes; the file stays valid.
   write_mesh(path("long.stl"), q, std::string(200, 'x'));
   const std::string lg = bytes_of(path("long.stl"));
@@ -372,6 +377,18 @@ TEST_F(MeshIoTest, ContentErrorsNameTheProblem) {
   put_bytes(path("bad.ply"), "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                              "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
   EXPECT_NE(read_error(path("bad.ply")).find("refers to vertex"), std::string::npos);
+}
+
+TEST_F(MeshIoTest, ReadsAsciiStl) {
+  // Two facets of a square; a UTF-8 name; vertices shared by position.
+  put_bytes(path("a.stl"),
+            "solid Prostata_\xc3\xbc\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n"
+            "   vertex 1 1 0\n  endloop\n endfacet\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n"
+            "   vertex 1 1 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid Prostata_\xc3\xbc\n");
+  const TriMesh t = read_mesh(path("a.stl"));
+  EXPECT_EQ(t.V.rows(), 4);
+  EXPECT_EQ(t.F.rows(), 2);
+  EXPECT_NEAR(vspring::mesh_stats(t).area_mm2, 1.0, 1e-12);
 }
 
 TEST_F(MeshIoTest, ReadsObjVariants) {

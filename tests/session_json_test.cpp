@@ -191,7 +191,7 @@ TEST(SessionJson, DefaultsForOptionalFields) {
   const auto j = nlohmann::json::parse(serialize_session(s));
   EXPECT_EQ(j["fit"]["levels"], 2);
   EXPECT_EQ(j["fit"]["resolution"], defaults.resolution);
-  EXPECT_EQ(j["fit"].size(), 10u);
+  EXPECT_EQ(j["fit"].size(), 11u);
 }
 
 TEST(SessionJson, MissingIdsGetTheNextFreeId) {

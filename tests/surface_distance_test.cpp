@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 #include <tuple>
@@ -156,7 +158,12 @@ TEST(SurfaceDistanceTest, ConcentricSpheresAreOneApart) {
   const TriMesh a = sphere(48, 10.0), b = sphere(48, 11.0);
   const DistanceStats ab = trusmesh::directed_distance(a, b, 4.0);
   const DistanceStats ba = trusmesh::directed_distance(b, a, 4.0);
+  const auto t0 = std::chrono::steady_clock::now();
   const DistanceStats s = trusmesh::symmetric_distance(a, b, 4.0);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[ stats    ] r10 vs r11 (2 x %ld triangles): mean %.4f rms %.4f p50 %.4f p95 %.4f max %.4f "
+              "(%ld samples, %.0f ms)\n",
+              static_cast<long>(a.F.rows()), s.mean, s.rms, s.p50, s.p95, s.max, s.samples, ms);
   for (const DistanceStats& x : {ab, ba, s}) {
     EXPECT_NEAR(x.mean, 1.0, 0.02);
     EXPECT_NEAR(x.rms, 1.0, 0.02);
@@ -176,6 +183,7 @@ TEST(SurfaceDistanceTest, ShiftedSphereGivesTheOffsetAsHausdorff) {
   // Sphere moved by 2 mm along x: max distance 2, mean about 1.
   const TriMesh a = sphere(32, 10.0), b = sphere(32, 10.0, Eigen::RowVector3d(2, 0, 0));
   const DistanceStats s = trusmesh::symmetric_distance(a, b, 2.0);
+  std::printf("[ stats    ] shifted 2 mm: mean %.4f max %.4f\n", s.mean, s.max);
   EXPECT_NEAR(s.max, 2.0, 0.05);
   EXPECT_NEAR(s.mean, 1.0, 0.05);  // |2 cos(theta)| averaged over the sphere, for small offsets
 }

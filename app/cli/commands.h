@@ -30,6 +30,7 @@ struct Command {
 
 Command add_fit_command(CLI::App& parent);    ///< `trusmesh fit SESSION.json -o OUT.stl`
 Command add_check_command(CLI::App& parent);  ///< `trusmesh check MESH`
+Command add_demo_command(CLI::App& parent);   ///< `trusmesh demo -o SESSION.json [--truth T.stl]`
 
 /// "0.1.0" (the project version).
 std::string version();
