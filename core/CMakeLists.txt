@@ -3,6 +3,7 @@ find_package(CGAL REQUIRED)
 add_library(trusmesh_core
   session.cpp
   voxelize.cpp
+  volume.cpp
   mesh_check.cpp
   surface_distance.cpp
   shapes.cpp

@@ -369,6 +369,7 @@ LevelStats deform(QuadMesh& m, const Problem& pb, Assignment& asg, const FitOpti
   const double W0 = 0.5;
   const double alpha = o.normal_spring, beta = o.tangential_spring, gamma = o.external_spring;
   const double inv_s2 = 1.0 / (o.robust_scale_mm * o.robust_scale_mm);
+  const bool laplacian = o.smoothing == Smoothing::Laplacian;
 
   Points N(nv, 3), move(nv, 3);
   Eigen::VectorXd S(nv), W(nv);
@@ -422,9 +423,13 @@ LevelStats deform(QuadMesh& m, const Problem& pb, Assignment& asg, const FitOpti
       }
       const int m_i = k1 - k0;
       Eigen::Vector3d da = Eigen::Vector3d::Zero();
-      if (h_w > 0) da = (h_sum / h_w) * ni;                 // Eq. 2
       Eigen::Vector3d db = Eigen::Vector3d::Zero();
-      if (m_i > 0) db = (lap - lap.dot(ni) * ni) / m_i;      // Eqs. 3–4
+      if (laplacian) {
+        if (m_i > 0) da = lap / m_i;                         // baseline: plain umbrella Laplacian
+      } else {
+        if (h_w > 0) da = (h_sum / h_w) * ni;                // Eq. 2
+        if (m_i > 0) db = (lap - lap.dot(ni) * ni) / m_i;    // Eqs. 3–4
+      }
       Eigen::Vector3d dc = Eigen::Vector3d::Zero();
       if (W(i) > 0) dc = (S(i) / W(i)) * (W(i) / (W(i) + W0)) * ni;  // Eq. 6
       const Eigen::Vector3d delta = alpha * da + beta * db + gamma * dc;  // Eq. 8

@@ -21,8 +21,15 @@ struct Contour {
   bool closed = false;  ///< true if the last point connects to the first
 };
 
+/// The internal (smoothing) springs.
+enum class Smoothing {
+  VSpring,    ///< the seed's V-spring: normal spring (Eqs. 1–2) + tangential spring (Eqs. 3–4)
+  Laplacian,  ///< baseline: plain umbrella Laplacian smoothing (full vector, weight normal_spring), same external springs
+};
+
 /// Everything that steers a fit. Every field has a working default.
 struct FitOptions {
+  Smoothing smoothing = Smoothing::VSpring;  ///< internal springs; Laplacian is a baseline for comparisons
   int resolution = 8;               ///< template quads per cube-face edge: 6 n^2 quads (8 -> 384)
   int levels = 1;                   ///< Catmull–Clark levels after the base fit (0, 1, 2: 384 / 1,536 / 6,144 quads)
   double normal_spring = 0.5;       ///< alpha: weight of the normal V-spring, Eqs. 1–2 (curvature equalising)
