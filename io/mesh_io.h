@@ -1,4 +1,7 @@
-// io/mesh_io.h — mesh files through VTK: STL (binary), OBJ, PLY, VTP.
+// io/mesh_io.h — mesh files: STL (binary) and VTP through VTK; OBJ and PLY
+// by hand, because VTK 9.1's OBJ/PLY readers and writers keep float32 only
+// (no exact round trip of double coordinates) and its OBJ writer has no
+// comment line (io/mesh_io.cpp).
 // Coordinates are written and read as given (world mm, LPS unless a caller
 // converts).
 #pragma once

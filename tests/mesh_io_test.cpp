@@ -1,6 +1,7 @@
 // Tests of io/mesh_io: round trips in the four formats, headers, the STL
 // triangulation rule, and every way a file can be wrong.
 #include "io/mesh_io.h"
+#include "test_meshes.h"
 
 #include "vspring/validate.h"
 
@@ -61,54 +62,12 @@ void put_bytes(const std::string& path, const std::string& bytes) {
 // A cube-sphere quad mesh with coordinates that are not short decimals, far
 // from the origin (world mm, as a scanner gives them).
 QuadMesh test_quads(int n = 6) {
-  std::map<std::tuple<int, int, int>, int> index;
-  std::vector<Eigen::RowVector3d> points;
   const Eigen::RowVector3d center(-112.0 / 3.0, 251.123456789012345, -1007.7);
-  auto vertex = [&](int x, int y, int z) {
-    auto [it, inserted] = index.emplace(std::make_tuple(x, y, z), static_cast<int>(points.size()));
-    if (inserted) {
-      const Eigen::RowVector3d p(2.0 * x / n - 1, 2.0 * y / n - 1, 2.0 * z / n - 1);
-      points.push_back(center + std::sqrt(2.0) * 10.0 * p.normalized().cwiseProduct(Eigen::RowVector3d(1.5, 1.0, 0.8)));
-    }
-    return it->second;
-  };
-  std::vector<Eigen::RowVector4i> quads;
-  for (int axis = 0; axis < 3; ++axis)
-    for (int sign : {-1, 1}) {
-      int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      if (sign < 0) std::swap(u, v);
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-          auto at = [&](int a, int b) {
-            int c[3];
-            c[axis] = sign > 0 ? n : 0;
-            c[u] = a;
-            c[v] = b;
-            return vertex(c[0], c[1], c[2]);
-          };
-          quads.emplace_back(at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
-        }
-    }
-  QuadMesh m;
-  m.V.resize(static_cast<Eigen::Index>(points.size()), 3);
-  for (size_t i = 0; i < points.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = points[i];
-  m.F.resize(static_cast<Eigen::Index>(quads.size()), 4);
-  for (size_t i = 0; i < quads.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = quads[i];
-  return m;
+  return trusmesh::testing::cube_sphere(n, std::sqrt(2.0) * 10.0, center, Eigen::RowVector3d(1.5, 1.0, 0.8));
 }
 
-TriMesh split02(const QuadMesh& q) {
-  TriMesh t;
-  t.V = q.V;
-  t.F.resize(2 * q.F.rows(), 3);
-  for (Eigen::Index f = 0; f < q.F.rows(); ++f) {
-    t.F.row(2 * f) << q.F(f, 0), q.F(f, 1), q.F(f, 2);
-    t.F.row(2 * f + 1) << q.F(f, 0), q.F(f, 2), q.F(f, 3);
-  }
-  return t;
-}
+using trusmesh::testing::split02;
 
-// A read-back fan of quads: triangles 2q and 2q+1 are (a,b,c) and (a,c,d).
 void expect_quads_survived(const QuadMesh& q, const TriMesh& t) {
   ASSERT_EQ(t.V.rows(), q.V.rows());
   ASSERT_EQ(t.F.rows(), 2 * q.F.rows());

@@ -1,6 +1,7 @@
 // Tests of trusmesh::SurfaceDistance, sample_surface and the directed /
 // symmetric statistics (CGAL AABB tree).
 #include "core/surface_distance.h"
+#include "test_meshes.h"
 
 #include <gtest/gtest.h>
 
@@ -20,38 +21,7 @@ using vspring::TriMesh;
 
 // Cube-sphere triangle mesh: 12 n^2 outward triangles on a sphere of radius r.
 TriMesh sphere(int n, double r, const Eigen::RowVector3d& center = Eigen::RowVector3d::Zero()) {
-  std::map<std::tuple<int, int, int>, int> index;
-  std::vector<Eigen::RowVector3d> points;
-  auto vertex = [&](int x, int y, int z) {
-    auto [it, inserted] = index.emplace(std::make_tuple(x, y, z), static_cast<int>(points.size()));
-    if (inserted) points.push_back(center + r * Eigen::RowVector3d(2.0 * x / n - 1, 2.0 * y / n - 1, 2.0 * z / n - 1).normalized());
-    return it->second;
-  };
-  std::vector<Eigen::RowVector3i> tris;
-  for (int axis = 0; axis < 3; ++axis)
-    for (int sign : {-1, 1}) {
-      int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      if (sign < 0) std::swap(u, v);
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-          auto at = [&](int a, int b) {
-            int c[3];
-            c[axis] = sign > 0 ? n : 0;
-            c[u] = a;
-            c[v] = b;
-            return vertex(c[0], c[1], c[2]);
-          };
-          const int q0 = at(i, j), q1 = at(i + 1, j), q2 = at(i + 1, j + 1), q3 = at(i, j + 1);
-          tris.emplace_back(q0, q1, q2);
-          tris.emplace_back(q0, q2, q3);
-        }
-    }
-  TriMesh m;
-  m.V.resize(static_cast<Eigen::Index>(points.size()), 3);
-  for (size_t i = 0; i < points.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = points[i];
-  m.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (size_t i = 0; i < tris.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = tris[i];
-  return m;
+  return trusmesh::testing::split02(trusmesh::testing::cube_sphere(n, r, center));
 }
 
 TriMesh one_triangle() {

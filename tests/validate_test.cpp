@@ -2,6 +2,7 @@
 // in code (a cube of known side, and broken variants of it).
 #include "vspring/mesh.h"
 #include "vspring/validate.h"
+#include "test_meshes.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -33,17 +34,7 @@ QuadMesh cube(double side, const Eigen::RowVector3d& offset = Eigen::RowVector3d
   return m;
 }
 
-// Each quad split along its 0-2 diagonal.
-TriMesh split(const QuadMesh& q) {
-  TriMesh t;
-  t.V = q.V;
-  t.F.resize(2 * q.F.rows(), 3);
-  for (Eigen::Index f = 0; f < q.F.rows(); ++f) {
-    t.F.row(2 * f) << q.F(f, 0), q.F(f, 1), q.F(f, 2);
-    t.F.row(2 * f + 1) << q.F(f, 0), q.F(f, 2), q.F(f, 3);
-  }
-  return t;
-}
+TriMesh split(const QuadMesh& q) { return trusmesh::testing::split02(q); }
 
 // Every face normal checked against the centre: the cube fixture itself is right.
 TEST(ValidateTest, CubeFixtureIsOutward) {

@@ -87,6 +87,18 @@ struct Topology {
   std::vector<signed char> diag;    // per quad: 0 = split along 0-2, 1 = along 1-3
 };
 
+/// Fills topo's vertex -> incident triangle lists from topo.T.
+void index_vertex_triangles(Topology& topo, int nv) {
+  topo.vt_offsets.assign(static_cast<size_t>(nv) + 1, 0);
+  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
+    for (int k = 0; k < 3; ++k) ++topo.vt_offsets[static_cast<size_t>(topo.T(t, k)) + 1];
+  for (int v = 0; v < nv; ++v) topo.vt_offsets[static_cast<size_t>(v) + 1] += topo.vt_offsets[static_cast<size_t>(v)];
+  topo.vt.assign(static_cast<size_t>(topo.vt_offsets.back()), 0);
+  std::vector<int> fill(topo.vt_offsets.begin(), topo.vt_offsets.end() - 1);
+  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
+    for (int k = 0; k < 3; ++k) topo.vt[static_cast<size_t>(fill[static_cast<size_t>(topo.T(t, k))]++)] = static_cast<int>(t);
+}
+
 /// Triangulates along the shorter diagonal, with hysteresis: a quad keeps
 /// its diagonal until the other one is 5 % shorter, so that near-square quads
 /// do not flip back and forth between re-assignments (a limit cycle that
@@ -111,15 +123,7 @@ void retriangulate(const QuadMesh& m, Topology& topo) {
       topo.T.row(2 * f + 1) << q(1), q(2), q(3);
     }
   }
-  const Eigen::Index nv = m.V.rows();
-  topo.vt_offsets.assign(static_cast<size_t>(nv) + 1, 0);
-  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) ++topo.vt_offsets[static_cast<size_t>(topo.T(t, k)) + 1];
-  for (Eigen::Index v = 0; v < nv; ++v) topo.vt_offsets[static_cast<size_t>(v) + 1] += topo.vt_offsets[static_cast<size_t>(v)];
-  topo.vt.assign(static_cast<size_t>(topo.vt_offsets.back()), 0);
-  std::vector<int> fill(topo.vt_offsets.begin(), topo.vt_offsets.end() - 1);
-  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) topo.vt[static_cast<size_t>(fill[static_cast<size_t>(topo.T(t, k))]++)] = static_cast<int>(t);
+  index_vertex_triangles(topo, static_cast<int>(m.V.rows()));
 }
 
 /// Where each contour point sits on the surface: triangle and barycentric
@@ -644,15 +648,7 @@ std::vector<double> point_surface_distances(const TriMesh& mesh, const Points& p
   Topology topo;
   topo.adj = vertex_neighbors(mesh.F, static_cast<int>(mesh.V.rows()));
   topo.T = mesh.F;
-  const Eigen::Index nv = mesh.V.rows();
-  topo.vt_offsets.assign(static_cast<size_t>(nv) + 1, 0);
-  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) ++topo.vt_offsets[static_cast<size_t>(topo.T(t, k)) + 1];
-  for (Eigen::Index v = 0; v < nv; ++v) topo.vt_offsets[static_cast<size_t>(v) + 1] += topo.vt_offsets[static_cast<size_t>(v)];
-  topo.vt.assign(static_cast<size_t>(topo.vt_offsets.back()), 0);
-  std::vector<int> fill(topo.vt_offsets.begin(), topo.vt_offsets.end() - 1);
-  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) topo.vt[static_cast<size_t>(fill[static_cast<size_t>(topo.T(t, k))]++)] = static_cast<int>(t);
+  index_vertex_triangles(topo, static_cast<int>(mesh.V.rows()));
   Assignment a;
   nearest_vertices_brute(mesh.V, points, a.hint);
   QuadMesh holder;  // assign() reads positions only
