@@ -4,6 +4,7 @@ add_library(trusmesh_core
   session.cpp
   voxelize.cpp
   volume.cpp
+  guidance.cpp
   mesh_check.cpp
   surface_distance.cpp
   shapes.cpp

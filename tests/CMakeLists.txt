@@ -18,6 +18,7 @@ trusmesh_test(template_test SOURCES template_test.cpp LIBS vspring)
 trusmesh_test(deform_test SOURCES deform_test.cpp LIBS vspring)
 trusmesh_test(validate_test SOURCES validate_test.cpp LIBS vspring)
 # --- core ------------------------------------------------------------------
+trusmesh_test(history_guidance_test SOURCES history_guidance_test.cpp LIBS trusmesh_core)
 trusmesh_test(mesh_check_test SOURCES mesh_check_test.cpp LIBS trusmesh_core)
 trusmesh_test(surface_distance_test SOURCES surface_distance_test.cpp LIBS trusmesh_core)
 trusmesh_test(shapes_test SOURCES shapes_test.cpp LIBS trusmesh_core)
