@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(fit_bench fit_bench.cpp)
 target_link_libraries(fit_bench PRIVATE trusmesh_core vspring benchmark::benchmark)
+add_executable(warm_vs_cold warm_vs_cold.cpp)
+target_link_libraries(warm_vs_cold PRIVATE trusmesh_core vspring)
