@@ -6,7 +6,18 @@ add_executable(trusmesh
   cli/cmd_fit.cpp
   cli/cmd_check.cpp
   cli/cmd_demo.cpp
+  cli/cmd_convert.cpp
+  cli/cmd_phantom.cpp
+  cli/cmd_sample.cpp
+  cli/cmd_eval.cpp
+  cli/cmd_study.cpp
+  cli/truth.cpp
 )
 target_include_directories(trusmesh PRIVATE ${CLI11_INCLUDE_DIR})
 target_compile_definitions(trusmesh PRIVATE TRUSMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(trusmesh PRIVATE trusmesh_io trusmesh_core vspring nlohmann_json::nlohmann_json)
+
+# The studio (Qt5 + VTK's Qt module), app/studio/; -DTRUSMESH_BUILD_STUDIO=OFF skips it.
+if(TRUSMESH_BUILD_STUDIO)
+  add_subdirectory(studio)
+endif()

@@ -8,6 +8,18 @@ add_library(trusmesh_core
   mesh_check.cpp
   surface_distance.cpp
   shapes.cpp
+  # validation study: scores, the RBF baseline's solve, study tables
+  evaluate.cpp
+  rbf_surface.cpp
+  study.cpp
+  phantom.cpp
+  # the studio's Qt-free models (plane, 2D camera, tools, contour list)
+  slice_plane.cpp
+  slice_view.cpp
+  window_level.cpp
+  drawing_tool.cpp
+  navigation_tool.cpp
+  contour_list.cpp
 )
 target_include_directories(trusmesh_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trusmesh_core PUBLIC vspring PRIVATE CGAL::CGAL)

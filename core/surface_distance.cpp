@@ -160,6 +160,8 @@ vspring::Points sample_surface(const vspring::TriMesh& mesh, double per_mm2, uns
   return out;
 }
 
+DistanceStats distance_stats(std::vector<double> distances) { return stats_of(std::move(distances)); }
+
 /// Distances (mm) from points sampled on `from` (seed 1) to the surface
 /// `to`. Percentiles interpolate linearly between order statistics.
 DistanceStats directed_distance(const vspring::TriMesh& from, const vspring::TriMesh& to, double per_mm2) {

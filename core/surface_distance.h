@@ -37,6 +37,10 @@ struct DistanceStats {
   double mean = 0, rms = 0, p25 = 0, p50 = 0, p75 = 0, p95 = 0, max = 0;
   long samples = 0;
 };
+/// Statistics of a list of distances (mm): mean, RMS, percentiles (linear
+/// interpolation between order statistics), max.
+DistanceStats distance_stats(std::vector<double> distances);
+
 DistanceStats directed_distance(const vspring::TriMesh& from, const vspring::TriMesh& to, double per_mm2 = 4.0);
 
 /// Symmetric statistics: computed on the union of both directed samples

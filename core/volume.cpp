@@ -20,9 +20,15 @@ const char* pixel_type_name(PixelType t) {
 }
 
 float Volume::sample(const Eigen::Vector3d& world, float outside) const {
-  const Eigen::Vector3d c = world_to_index(world);
+  Eigen::Vector3d c = world_to_index(world);
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
-  if (!(c.x() >= 0 && c.y() >= 0 && c.z() >= 0 && c.x() <= nx - 1 && c.y() <= ny - 1 && c.z() <= nz - 1)) return outside;
+  // A point on the first or last slice (e.g. index_to_world(0, j, k)) comes
+  // back from world_to_index a rounding error outside: allow 1e-6 voxel.
+  constexpr double eps = 1e-6;
+  if (!(c.x() >= -eps && c.y() >= -eps && c.z() >= -eps && c.x() <= nx - 1 + eps && c.y() <= ny - 1 + eps &&
+        c.z() <= nz - 1 + eps))
+    return outside;
+  c = c.cwiseMax(Eigen::Vector3d::Zero()).cwiseMin(Eigen::Vector3d(nx - 1, ny - 1, nz - 1));
   const int i = std::min(static_cast<int>(c.x()), std::max(nx - 2, 0));
   const int j = std::min(static_cast<int>(c.y()), std::max(ny - 2, 0));
   const int k = std::min(static_cast<int>(c.z()), std::max(nz - 2, 0));

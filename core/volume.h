@@ -6,6 +6,7 @@
 #include "core/voxelize.h"
 
 #include <Eigen/Core>
+#include <Eigen/LU>  // inverse() in world_to_index
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -17,9 +17,18 @@ target_compile_definitions(trusmesh_itk INTERFACE ITK_USE_SYSTEM_EIGEN)
 target_link_libraries(trusmesh_itk INTERFACE Eigen3::Eigen)
 add_library(trusmesh_io
   atomic_file.cpp
+  image_io.cpp
   label_surface.cpp
+  iso_surface.cpp
+  json_util.cpp
+  markups_json.cpp
   mesh_io.cpp
+  session_image.cpp
   session_json.cpp
 )
 target_include_directories(trusmesh_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trusmesh_io PUBLIC trusmesh_core PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto ${VTK_LIBRARIES} trusmesh_itk)
+# image_io: zlib to check that a .nii.gz holds all its data (ITK's NIfTI
+# reader silently zero-fills a cut one).
+find_package(ZLIB REQUIRED)
+target_link_libraries(trusmesh_io PRIVATE ZLIB::ZLIB)

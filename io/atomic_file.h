@@ -27,8 +27,17 @@ class FileError : public std::runtime_error {
 /// beside `path`, fsyncs it and renames it to `path`. If `write` throws, or
 /// the flush or rename fails, the temporary file is removed, `path` is left
 /// exactly as it was, and the error propagates (as FileError for I/O
-/// failures of this function itself).
+/// failures of this function itself). The temporary file is a hidden
+/// ".NAME.tmp-PID-RANDOM.EXT"; one left by a killed writer (SIGKILL, power
+/// loss) is never read, and is removed by the next successful write of the
+/// same file once its PID is no longer running.
 void write_atomically(const std::string& path, const std::function<void(const std::string& temp_path)>& write);
+
+/// The checks write_atomically makes before writing anything: a non-empty
+/// path whose folder exists and that is not itself a folder. Throws
+/// FileError naming `path`. For commands with several outputs, so that a bad
+/// second output fails before the first is replaced.
+void check_writable(const std::string& path);
 
 /// Writes `bytes` to `path` atomically (see write_atomically).
 void write_text_atomically(const std::string& path, const std::string& bytes);

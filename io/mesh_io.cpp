@@ -40,6 +40,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -344,6 +345,14 @@ void write_vtp(const std::string& path, const std::string& tmp, const vspring::P
   comment->SetName("comment");
   comment->InsertNextValue(header);
   pd->GetFieldData()->AddArray(comment);
+  // 3D Slicer reads a VTP's coordinate system from field data "SPACE".
+  const bool ras = header.find("SPACE=RAS") != std::string::npos;
+  if (ras || header.find("SPACE=LPS") != std::string::npos) {
+    auto space = vtkSmartPointer<vtkStringArray>::New();
+    space->SetName("SPACE");
+    space->InsertNextValue(ras ? "RAS" : "LPS");
+    pd->GetFieldData()->AddArray(space);
+  }
   auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
   writer->SetInputData(pd);
   writer->SetFileName(tmp.c_str());
@@ -382,6 +391,7 @@ struct Soup {
   size_t polygons() const { return offsets.size() - 1; }
 };
 
+constexpr double kAbsurdMm = 1e5;  // as for contours (io/json_util.h, vspring::check_contours)
 constexpr std::uint64_t kMaxCount = static_cast<std::uint64_t>(std::numeric_limits<int>::max()) / 4;
 
 // Fans each polygon, merges bit-identical vertices (-0 taken as +0), keeps
@@ -390,7 +400,14 @@ vspring::TriMesh finish(const std::string& path, const Soup& soup) {
   const size_t nv = soup.points.size();
   for (size_t i = 0; i < nv; ++i)
     for (double x : soup.points[i])
-      if (!std::isfinite(x)) throw FileError(path, "vertex " + std::to_string(i) + " has a non-finite coordinate");
+      if (!std::isfinite(x)) {
+        throw FileError(path, "vertex " + std::to_string(i) + " has a non-finite coordinate");
+      } else if (std::fabs(x) > kAbsurdMm) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%g", x);
+        throw FileError(path, "vertex " + std::to_string(i) + " has an absurd coordinate " + value +
+                                  " mm (beyond +-1e5 mm; wrong units?)");
+      }
   size_t triangles = 0;
   for (size_t p = 0; p < soup.polygons(); ++p) {
     const size_t n = soup.offsets[p + 1] - soup.offsets[p];
@@ -1146,6 +1163,123 @@ vspring::TriMesh read_mesh(const std::string& path) {
   } catch (const std::exception& e) {
     throw FileError(path, std::string("cannot read: ") + e.what());
   }
+}
+
+namespace {
+
+// "SPACE=RAS" / "SPACE=LPS" in text, as Slicer looks for it (RAS first).
+std::optional<Space> space_in(std::string_view text) {
+  if (text.find("SPACE=RAS") != std::string_view::npos) return Space::RAS;
+  if (text.find("SPACE=LPS") != std::string_view::npos) return Space::LPS;
+  return std::nullopt;
+}
+
+// The value of a VTP's field-data string array "SPACE": ASCII (character
+// codes) or raw appended data; "" where it cannot be found or decoded.
+std::string vtp_space_value(const std::string& data) {
+  const size_t appended = data.find("<AppendedData");
+  const std::string_view xml = std::string_view(data).substr(0, appended);
+  const size_t fd = xml.find("<FieldData");
+  if (fd == std::string_view::npos) return "";
+  const size_t fd_end = std::min(xml.find("</FieldData>", fd), xml.size());
+  size_t p = xml.find("Name=\"SPACE\"", fd);
+  if (p >= fd_end) return "";
+  const size_t start = xml.rfind('<', p);
+  const size_t gt = xml.find('>', p);
+  if (start == std::string_view::npos || gt >= fd_end) return "";
+  const std::string_view tag = xml.substr(start, gt - start);
+  if (xml_attribute(tag, "type") != "String") return "";
+  const std::string format = xml_attribute(tag, "format");
+  std::string value;
+  if (format == "ascii") {
+    const size_t close = xml.find('<', gt);
+    std::string_view body = xml.substr(gt + 1, std::min(close, fd_end) - gt - 1);
+    for (std::string_view tok = next_token(body); !tok.empty() && value.size() < 64; tok = next_token(body)) {
+      int code = 0;
+      if (!parse_int(tok, code) || code <= 0 || code > 127) break;
+      value += static_cast<char>(code);
+    }
+    return value;
+  }
+  if (format != "appended" || appended == std::string::npos) return "";
+  const size_t root = xml.find("<VTKFile");
+  if (root == std::string_view::npos) return "";
+  const std::string_view root_tag = xml.substr(root, xml.find('>', root) - root);
+  if (!xml_attribute(root_tag, "compressor").empty()) return "";
+  const size_t tag_end = data.find('>', appended);
+  if (tag_end == std::string::npos ||
+      xml_attribute(std::string_view(data).substr(appended, tag_end - appended), "encoding") != "raw")
+    return "";
+  size_t base = data.find('_', tag_end);
+  if (base == std::string::npos) return "";
+  ++base;
+  std::uint64_t offset = 0;
+  if (!parse_int(std::string_view(xml_attribute(tag, "offset")), offset)) return "";
+  const size_t header_size = xml_attribute(root_tag, "header_type") == "UInt64" ? 8 : 4;
+  const bool big_endian = xml_attribute(root_tag, "byte_order") == "BigEndian";
+  if (offset > data.size() - base || data.size() - base - offset < header_size) return "";
+  std::uint64_t length = 0;
+  for (size_t b = 0; b < header_size; ++b) {
+    const auto byte = static_cast<std::uint64_t>(static_cast<unsigned char>(data[base + offset + b]));
+    length |= byte << (8 * (big_endian ? header_size - 1 - b : b));
+  }
+  const size_t from = base + static_cast<size_t>(offset) + header_size;
+  const size_t n = static_cast<size_t>(std::min<std::uint64_t>({length, 64, data.size() - from}));
+  for (size_t i = 0; i < n && data[from + i] != '\0'; ++i) value += data[from + i];
+  return value;
+}
+
+}  // namespace
+
+std::optional<Space> read_mesh_space(const std::string& path) {
+  const MeshFormat format = mesh_format_for(path);
+  const std::string data = read_text_file(path);
+  switch (format) {
+    case MeshFormat::STL: {
+      // Binary: the 80-byte header; ASCII: the "solid ..." line.
+      const std::string_view head = std::string_view(data).substr(0, 80);
+      if (auto s = space_in(head)) return s;
+      return space_in(std::string_view(data).substr(0, std::min(data.find('\n'), size_t{256})));
+    }
+    case MeshFormat::OBJ: {
+      // Comment lines before the first data line (vtkOBJReader's comment).
+      std::string_view rest(data);
+      while (!rest.empty()) {
+        const size_t nl = rest.find('\n');
+        const std::string_view line = trim(rest.substr(0, nl));
+        rest.remove_prefix(nl == std::string_view::npos ? rest.size() : nl + 1);
+        if (line.empty()) continue;
+        if (line.front() != '#') break;
+        if (auto s = space_in(line)) return s;
+      }
+      return std::nullopt;
+    }
+    case MeshFormat::PLY: {
+      const size_t end = data.find("end_header");
+      std::string_view header = std::string_view(data).substr(0, end);
+      while (!header.empty()) {
+        const size_t nl = header.find('\n');
+        std::string_view line = trim(header.substr(0, nl));
+        header.remove_prefix(nl == std::string_view::npos ? header.size() : nl + 1);
+        std::string_view cursor = line;
+        if (next_token(cursor) != "comment") continue;
+        if (auto s = space_in(cursor)) return s;
+      }
+      return std::nullopt;
+    }
+    case MeshFormat::VTP: {
+      const std::string value = vtp_space_value(data);
+      if (value.find("RAS") != std::string::npos) return Space::RAS;
+      if (value.find("LPS") != std::string::npos) return Space::LPS;
+      return std::nullopt;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string header_with_space(const std::string& text, Space space) {
+  const std::string tag = std::string("SPACE=") + space_name(space);
+  return text.empty() ? tag : text + ", " + tag;
 }
 
 }  // namespace trusmesh::io

@@ -7,8 +7,10 @@
 #pragma once
 
 #include "io/atomic_file.h"
+#include "io/space.h"
 #include "vspring/mesh.h"
 
+#include <optional>
 #include <string>
 
 namespace trusmesh::io {
@@ -22,8 +24,10 @@ MeshFormat mesh_format_for(const std::string& path);
 /// Writes a quad mesh atomically. STL (binary) is triangulated along each
 /// quad's shorter diagonal; OBJ, PLY and VTP keep the quads. `header` goes
 /// into the file's header/comment where the format has one (STL header,
-/// OBJ/PLY comment, VTP field data "comment"). Throws FileError; on failure
-/// an existing file at `path` is untouched.
+/// OBJ/PLY comment, VTP field data "comment"). A header containing
+/// "SPACE=LPS" or "SPACE=RAS" states the coordinate system the way 3D Slicer
+/// reads it; for VTP that also writes Slicer's field-data array "SPACE".
+/// Throws FileError; on failure an existing file at `path` is untouched.
 void write_mesh(const std::string& path, const vspring::QuadMesh& mesh, const std::string& header = "trusmesh");
 /// Same for a triangle mesh.
 void write_mesh(const std::string& path, const vspring::TriMesh& mesh, const std::string& header = "trusmesh");
@@ -33,5 +37,18 @@ void write_mesh(const std::string& path, const vspring::TriMesh& mesh, const std
 /// FileError naming the file for a missing, empty, truncated or unreadable
 /// file, a file with no polygons, or non-finite coordinates.
 vspring::TriMesh read_mesh(const std::string& path);
+
+/// The coordinate system a mesh file states, as 3D Slicer reads it:
+/// "SPACE=RAS" or "SPACE=LPS" in the STL header (binary) or solid line
+/// (ASCII), in an OBJ comment before the data, in a PLY comment; for VTP a
+/// field-data string array "SPACE" (ASCII or raw appended data; compressed
+/// or base64 field data is not looked into). std::nullopt if the file
+/// states none (Slicer then assumes LPS). Throws FileError only if the file
+/// cannot be read.
+std::optional<Space> read_mesh_space(const std::string& path);
+
+/// The header text `text` with the coordinate system stated for Slicer
+/// ("text, SPACE=LPS").
+std::string header_with_space(const std::string& text, Space space);
 
 }  // namespace trusmesh::io

@@ -1,5 +1,7 @@
 #include "io/session_json.h"
 
+#include "io/json_util.h"
+
 #include <nlohmann/json.hpp>
 #include <openssl/evp.h>
 
@@ -20,9 +22,10 @@
 namespace trusmesh::io {
 namespace {
 
-using json = nlohmann::ordered_json;  // keeps the file's key order in kept fields
+using json_detail::got;
+using json_detail::json;
+using json_detail::Reader;
 
-constexpr double kAbsurdMm = 1e5;  // same bound as vspring::check_contours
 constexpr const char* kFormat = "trusmesh.session";
 
 const std::set<std::string> kTopKeys = {"format", "version", "units", "image", "display", "contours", "fit"};
@@ -35,203 +38,6 @@ const std::set<std::string> kFitKeys = {"resolution",        "levels",         "
                                         "consensus_window_mm"};
 
 // ---------------------------------------------------------------- reading
-
-/// "got <type> <short value>" for error messages.
-std::string got(const json& v) {
-  if (v.is_object()) return "got an object";
-  if (v.is_array()) return "got an array of " + std::to_string(v.size()) + (v.size() == 1 ? " value" : " values");
-  if (v.is_null()) return "got null";
-  std::string text = v.dump();
-  if (text.size() > 40) text = text.substr(0, 37) + "...";
-  return "got " + std::string(v.is_string() ? "string " : v.is_boolean() ? "boolean " : "") + text;
-}
-
-/// Shortest text that reads back as x ("100000.5", "0.001", "0").
-std::string fmt(double x) {
-  if (std::floor(x) == x && std::abs(x) < 1e15) return std::to_string(static_cast<long long>(x));
-  return json(x).dump();
-}
-
-/// Typed access to JSON values; every failure throws FileError(source, "PATH: problem").
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-    throw FileError(source_, path.empty() ? problem : path + ": " + problem);
-  }
-
-  const json& object(const json& v, const std::string& path) const {
-    if (!v.is_object()) fail(path, "expected an object, " + got(v));
-    return v;
-  }
-  const json& array(const json& v, const std::string& path) const {
-    if (!v.is_array()) fail(path, "expected an array, " + got(v));
-    return v;
-  }
-  std::string string(const json& v, const std::string& path) const {
-    if (!v.is_string()) fail(path, "expected a string, " + got(v));
-    return v.get<std::string>();
-  }
-  bool boolean(const json& v, const std::string& path) const {
-    if (!v.is_boolean()) fail(path, "expected true or false, " + got(v));
-    return v.get<bool>();
-  }
-  double number(const json& v, const std::string& path) const {
-    if (!v.is_number()) fail(path, "expected a number, " + got(v));
-    double x = v.get<double>();
-    if (!std::isfinite(x)) fail(path, "not a finite number");
-    return x;
-  }
-  /// A number >= lo (or > lo if `strict`).
-  double number_at_least(const json& v, const std::string& path, double lo, bool strict) const {
-    double x = number(v, path);
-    if (strict ? !(x > lo) : !(x >= lo))
-      fail(path, std::string("must be ") + (strict ? "> " : ">= ") + fmt(lo) + ", got " + fmt(x));
-    return x;
-  }
-  /// An integer in [lo, hi]; an integral floating-point value (8.0) is accepted.
-  int integer(const json& v, const std::string& path, long long lo, long long hi) const {
-    const std::string range = hi == INT_MAX ? "an integer >= " + std::to_string(lo)
-                                            : "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
-    if (!v.is_number()) fail(path, "expected " + range + ", " + got(v));
-    double x = v.get<double>();
-    if (v.is_number_float() && (!std::isfinite(x) || std::floor(x) != x)) fail(path, "expected " + range + ", " + got(v));
-    if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) fail(path, "must be " + range + ", " + got(v));
-    return v.is_number_unsigned() ? static_cast<int>(v.get<unsigned long long>())
-                                  : v.is_number_integer() ? static_cast<int>(v.get<long long>()) : static_cast<int>(x);
-  }
-  /// [x, y, z], finite, each within +-1e5 mm.
-  Eigen::Vector3d point(const json& v, const std::string& path) const {
-    if (!v.is_array() || v.size() != 3) fail(path, "expected [x, y, z] (an array of 3 numbers), " + got(v));
-    Eigen::Vector3d p;
-    for (int k = 0; k < 3; ++k) {
-      const std::string sub = path + "[" + std::to_string(k) + "]";
-      p[k] = number(v[static_cast<size_t>(k)], sub);
-      if (std::abs(p[k]) > kAbsurdMm) fail(sub, "absurd coordinate " + fmt(p[k]) + " mm (beyond +-1e5 mm; wrong units?)");
-    }
-    return p;
-  }
-  /// Unknown members of an object, as compact JSON text.
-  static ExtraFields extras(const json& obj, const std::set<std::string>& known) {
-    ExtraFields out;
-    for (const auto& item : obj.items())
-      if (!known.count(item.key())) out[item.key()] = item.value().dump();
-    return out;
-  }
-
- private:
-  std::string source_;
-};
-
-/// A second, SAX pass over text that failed to parse: finds the JSON path of
-/// the failure so that the message can say where ("contours[3].points[7]").
-class ErrorLocator : public nlohmann::json_sax<json> {
- public:
-  explicit ErrorLocator(const std::string& text) : text_(text) {}
-  std::string message;  ///< set by parse_error
-
-  bool null() override { return value(); }
-  bool boolean(bool) override { return value(); }
-  bool number_integer(number_integer_t) override { return value(); }
-  bool number_unsigned(number_unsigned_t) override { return value(); }
-  bool number_float(number_float_t, const string_t&) override { return value(); }
-  bool string(string_t&) override { return value(); }
-  bool binary(binary_t&) override { return value(); }
-  bool start_object(std::size_t) override { return open(false); }
-  bool key(string_t& k) override {
-    if (!stack_.empty()) stack_.back().key = k;
-    return true;
-  }
-  bool end_object() override { return close(); }
-  bool start_array(std::size_t) override { return open(true); }
-  bool end_array() override { return close(); }
-
-  bool parse_error(std::size_t position, const std::string&, const json::exception& e) override {
-    const std::string where = path();
-    const std::string word = word_at(position == 0 ? 0 : position - 1);
-    std::string lower = word;
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-    const bool non_finite = e.id == 406 || lower == "nan" || lower == "-nan" || lower == "infinity" ||
-                            lower == "-infinity" || lower == "inf" || lower == "-inf";
-    if (non_finite) {
-      message = (where.empty() ? "" : where + ": ") + "not a finite number ('" + word + "' at " + line_column(position) +
-                "; JSON numbers must be finite)";
-      return false;
-    }
-    std::string what = e.what();  // "[json.exception.parse_error.101] parse error at line 2, column 7: syntax error ..."
-    const auto at = what.find("at line ");
-    const auto colon = what.find(": ", at == std::string::npos ? 0 : at);
-    const std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
-    message = "invalid JSON at " + line_column(position) + (where.empty() ? "" : " (near " + where + ")") + ": " + detail;
-    return false;
-  }
-
- private:
-  struct Level {
-    bool array;
-    long count;       // values seen so far (arrays)
-    std::string key;  // last key seen (objects)
-  };
-  bool value() {
-    if (!stack_.empty() && stack_.back().array) ++stack_.back().count;
-    return true;
-  }
-  bool open(bool array) {
-    value();
-    stack_.push_back({array, 0, {}});
-    return true;
-  }
-  bool close() {
-    if (!stack_.empty()) stack_.pop_back();
-    return true;
-  }
-  /// The path of the value being parsed: open containers' current child,
-  /// and in the innermost array the next element.
-  std::string path() const {
-    std::string p;
-    for (size_t i = 0; i < stack_.size(); ++i) {
-      const Level& l = stack_[i];
-      if (l.array)
-        p += "[" + std::to_string(i + 1 < stack_.size() ? l.count - 1 : l.count) + "]";
-      else if (!l.key.empty())
-        p += (p.empty() ? "" : ".") + l.key;
-    }
-    return p;
-  }
-  std::string line_column(std::size_t position) const {
-    const std::size_t end = std::min(position == 0 ? 0 : position - 1, text_.size());
-    long line = 1;
-    std::size_t line_start = 0;
-    for (std::size_t i = 0; i < end; ++i)
-      if (text_[i] == '\n') ++line, line_start = i + 1;
-    return "line " + std::to_string(line) + ", column " + std::to_string(end - line_start + 1);
-  }
-  /// The number-or-word around byte i.
-  std::string word_at(std::size_t i) const {
-    const auto part = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.'; };
-    if (i >= text_.size()) return "";
-    std::size_t a = i, b = i;
-    while (a > 0 && part(text_[a - 1])) --a;
-    while (b < text_.size() && part(text_[b])) ++b;
-    return text_.substr(a, b - a);
-  }
-
-  const std::string& text_;
-  std::vector<Level> stack_;
-};
-
-json parse_json(const std::string& text, const std::string& source) {
-  if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c); }))
-    throw FileError(source, "the file is empty (expected a trusmesh session, JSON)");
-  try {
-    return json::parse(text);
-  } catch (const json::exception& e) {
-    ErrorLocator locator(text);
-    json::sax_parse(text, &locator);
-    throw FileError(source, locator.message.empty() ? std::string("invalid JSON: ") + e.what() : locator.message);
-  }
-}
 
 void read_fit(const Reader& r, const json& fit, vspring::FitOptions& o) {
   const auto get = [&](const char* key) -> const json* { return fit.contains(key) ? &fit.at(key) : nullptr; };
@@ -403,7 +209,7 @@ json session_json(const Session& s) {
 
 Session parse_session(const std::string& json_text, const std::string& source_name) {
   const Reader r(source_name);
-  const json root = parse_json(json_text, source_name);
+  const json root = json_detail::parse_json(json_text, source_name, "a trusmesh session, JSON");
   if (!root.is_object()) r.fail("", "expected a JSON object at the top level, " + got(root));
 
   if (!root.contains("format")) r.fail("format", "missing; expected \"trusmesh.session\" (is this a trusmesh session file?)");

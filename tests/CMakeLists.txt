@@ -22,16 +22,35 @@ trusmesh_test(history_guidance_test SOURCES history_guidance_test.cpp LIBS trusm
 trusmesh_test(mesh_check_test SOURCES mesh_check_test.cpp LIBS trusmesh_core)
 trusmesh_test(surface_distance_test SOURCES surface_distance_test.cpp LIBS trusmesh_core)
 trusmesh_test(shapes_test SOURCES shapes_test.cpp LIBS trusmesh_core)
+trusmesh_test(phantom_test SOURCES phantom_test.cpp LIBS trusmesh_core)
+trusmesh_test(slice_plane_test SOURCES slice_plane_test.cpp LIBS trusmesh_core)
+trusmesh_test(drawing_tool_test SOURCES drawing_tool_test.cpp LIBS trusmesh_core)
+trusmesh_test(window_level_test SOURCES window_level_test.cpp LIBS trusmesh_core)
+trusmesh_test(contour_list_test SOURCES contour_list_test.cpp LIBS trusmesh_core)
 # --- io --------------------------------------------------------------------
 find_package(nlohmann_json REQUIRED)  # the tests compare JSON documents
 trusmesh_test(session_json_test SOURCES session_json_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json)
 trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io)
 trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
+trusmesh_test(image_io_test SOURCES image_io_test.cpp LIBS trusmesh_io trusmesh_core)
 trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 trusmesh_test(synthetic_data_test SOURCES synthetic_data_test.cpp LIBS trusmesh_io trusmesh_core)
 # --- app / command line ----------------------------------------------------
 trusmesh_test(cli_test SOURCES cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(cli_test trusmesh)  # runs the binary
+trusmesh_test(phantom_cli_test SOURCES phantom_cli_test.cpp LIBS trusmesh_io LABELS cli)
+add_dependencies(phantom_cli_test trusmesh)  # runs `trusmesh phantom`
+
+# --- studio (app/studio) ----------------------------------------------------
+# The reslicer test is VTK only (headless); the GUI tests (label gui) need an
+# X server: scripts/test.sh runs them under xvfb-run with Mesa llvmpipe.
+if(TARGET trusmesh_studio)
+  trusmesh_test(slice_reslicer_test SOURCES slice_reslicer_test.cpp LIBS trusmesh_reslice trusmesh_core)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+  trusmesh_test(studio_gui_test SOURCES studio_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test LABELS gui)
+  target_compile_definitions(studio_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
+  add_dependencies(studio_gui_test trusmesh-studio)  # one test runs the binary (--screenshot)
+endif()
 
 # --- layering: a grep, so that a Qt include outside app/ fails the suite ----
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,8 @@
 // `trusmesh fit SESSION.json -o OUT.{stl,obj,ply,vtp}`: fits the V-Spring
-// surface to a session's contours and writes it (world LPS mm). Options come
-// from the session's "fit" object, overridden by --resolution / --levels.
+// surface to a session's contours and writes it (world LPS mm, stated as
+// "SPACE=LPS" for 3D Slicer). The input may also be 3D Slicer markups
+// (.mrk.json: one contour per curve). Options come from the session's "fit"
+// object, overridden by --resolution / --levels.
 // Prints one summary line; warnings go to stderr as "warning: ...".
 // --report writes (atomically) a JSON object: quads, triangles (2 per quad),
 // vertices, iterations, iterations_per_level, converged, fit_ms,
@@ -13,6 +15,7 @@
 #include "core/mesh_check.h"
 #include "core/session.h"
 #include "io/atomic_file.h"
+#include "io/markups_json.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"
 #include "vspring/deform.h"
@@ -87,7 +90,9 @@ nlohmann::ordered_json report_json(const FitArgs& a, const Session& s, const vsp
 
 int run_fit(const FitArgs& a) {
   io::mesh_format_for(a.output);  // an unsupported extension fails before the fit
-  const Session session = io::read_session(a.session);
+  io::check_writable(a.output);   // so does an output (or report) in a missing folder:
+  if (!a.report.empty()) io::check_writable(a.report);  // nothing is replaced unless both can be written
+  const Session session = io::read_contours(a.session);  // a session, or Slicer markups
   vspring::FitOptions options = session.fit;
   if (a.resolution_opt->count()) options.resolution = a.resolution;
   if (a.levels_opt->count()) options.levels = a.levels;
@@ -100,7 +105,7 @@ int run_fit(const FitArgs& a) {
   }
   const MeshCheck check = check_mesh(result.mesh);
   // Written only now, after a successful fit, and atomically.
-  io::write_mesh(a.output, result.mesh, "trusmesh " + version() + ", world LPS mm");
+  io::write_mesh(a.output, result.mesh, io::header_with_space("trusmesh " + version() + ", world LPS mm", io::Space::LPS));
   if (!a.report.empty())
     io::write_text_atomically(a.report, report_json(a, session, options, result, check).dump(2) + "\n");
 
@@ -114,7 +119,7 @@ int run_fit(const FitArgs& a) {
 Command add_fit_command(CLI::App& parent) {
   auto args = std::make_shared<FitArgs>();
   CLI::App* sub = parent.add_subcommand("fit", "Fit a watertight surface to a session's contours");
-  sub->add_option("session", args->session, "Session file (trusmesh.session JSON)")->required();
+  sub->add_option("session", args->session, "Session file (trusmesh.session JSON) or 3D Slicer markups curves (.mrk.json)")->required();
   sub->add_option("-o,--output", args->output, "Output mesh: .stl, .obj, .ply or .vtp (world LPS mm)")->required();
   args->resolution_opt = sub->add_option("--resolution", args->resolution, "Template quads per cube-face edge (overrides the session)")
                              ->check(CLI::Range(1, 64));

@@ -31,6 +31,11 @@ struct Command {
 Command add_fit_command(CLI::App& parent);    ///< `trusmesh fit SESSION.json -o OUT.stl`
 Command add_check_command(CLI::App& parent);  ///< `trusmesh check MESH`
 Command add_demo_command(CLI::App& parent);   ///< `trusmesh demo -o SESSION.json [--truth T.stl]`
+Command add_sample_command(CLI::App& parent); ///< `trusmesh sample TRUTH --scheme S --count N -o SESSION.json`
+Command add_eval_command(CLI::App& parent);   ///< `trusmesh eval TRUTH MESH [--json]`
+Command add_study_command(CLI::App& parent);  ///< `trusmesh study --truth T ... -o DIR`
+Command add_convert_command(CLI::App& parent); ///< `trusmesh convert IN OUT [--ras]` (session <-> markups, meshes)
+Command add_phantom_command(CLI::App& parent); ///< `trusmesh phantom -o DIR [--seed S] [--spacing MM]` (synthetic TRUS + truth)
 
 /// "0.1.0" (the project version).
 std::string version();

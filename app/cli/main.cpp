@@ -28,7 +28,9 @@ int main(int argc, char** argv) {
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
     return std::string("error: ") + e.what() + " (run 'trusmesh --help' for usage)\n";
   });
-  const std::vector<Command> commands = {add_fit_command(app), add_check_command(app), add_demo_command(app)};
+  const std::vector<Command> commands = {add_fit_command(app), add_check_command(app), add_demo_command(app),
+                                         add_sample_command(app), add_eval_command(app), add_study_command(app),
+                                         add_convert_command(app), add_phantom_command(app)};
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,52 @@
+// app/cli/truth.cpp — reading a truth surface from a mesh or a label map.
+#include "app/cli/truth.h"
+
+#include "io/atomic_file.h"
+#include "io/label_surface.h"
+#include "io/mesh_io.h"
+#include "vspring/validate.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+namespace trusmesh::cli {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+}  // namespace
+
+bool is_label_path(const std::string& path) {
+  const std::string p = lower(path);
+  for (const char* e : {".nii", ".nii.gz", ".mha", ".mhd", ".nrrd", ".nhdr"})
+    if (ends_with(p, e)) return true;
+  return false;
+}
+
+vspring::TriMesh read_truth(const std::string& path, double label_sigma_mm, bool require_closed) {
+  vspring::TriMesh m = is_label_path(path) ? io::label_surface(path, label_sigma_mm, 1.0) : io::read_mesh(path);
+  const vspring::MeshStats s = vspring::mesh_stats(m);
+  if (require_closed && !s.closed_manifold)
+    throw io::FileError(path, "not a closed surface (" + std::to_string(s.boundary_edges) + " boundary edges, " +
+                                  std::to_string(s.nonmanifold_edges) + " non-manifold edges)");
+  if (!(s.area_mm2 > 0)) throw io::FileError(path, "the surface has no area");
+  return m;
+}
+
+std::string truth_name(const std::string& path) {
+  std::string name = std::filesystem::path(path).filename().string();
+  const std::string l = lower(name);
+  for (const char* e : {".nii.gz", ".nii", ".mha", ".mhd", ".nrrd", ".nhdr", ".stl", ".obj", ".ply", ".vtp"})
+    if (ends_with(l, e)) return name.substr(0, name.size() - std::string(e).size());
+  return name;
+}
+
+}  // namespace trusmesh::cli

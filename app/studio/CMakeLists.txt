@@ -1,0 +1,38 @@
+# trusmesh-studio: the Qt5 + VTK (QVTKOpenGLNativeWidget) workstation.
+# trusmesh_reslice: VTK only (no Qt), so its tests run headless.
+# trusmesh_studio: everything but main(), linked by the GUI tests.
+find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Concurrent)
+# Debian's VTK 9.1 exports VTK::mpi linking MPI::MPI_C; nothing here uses
+# MPI, but the target must exist or generating this directory fails.
+if(NOT TARGET MPI::MPI_C)
+  add_library(MPI::MPI_C INTERFACE IMPORTED)
+endif()
+find_package(VTK REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonMath ImagingCore
+  GUISupportQt RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
+  InteractionStyle InteractionWidgets)
+
+add_library(trusmesh_reslice STATIC slice_reslicer.cpp)
+target_link_libraries(trusmesh_reslice PUBLIC trusmesh_core VTK::CommonCore VTK::CommonDataModel VTK::ImagingCore)
+
+add_library(trusmesh_studio STATIC
+  benchmark.cpp
+  contour_panel.cpp
+  document.cpp
+  main_window.cpp
+  session_model.cpp
+  slice_coordinator.cpp
+  slice_view_widget.cpp
+  volume_view_widget.cpp
+  vtk_helpers.cpp
+)
+set_target_properties(trusmesh_studio PROPERTIES AUTOMOC ON)
+target_compile_definitions(trusmesh_studio PRIVATE TRUSMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(trusmesh_studio PUBLIC trusmesh_reslice trusmesh_io trusmesh_core
+  Qt5::Widgets Qt5::Concurrent ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS trusmesh_studio MODULES ${VTK_LIBRARIES})
+
+add_executable(trusmesh-studio main.cpp)
+target_compile_definitions(trusmesh-studio PRIVATE TRUSMESH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(trusmesh-studio PRIVATE trusmesh_studio)
+vtk_module_autoinit(TARGETS trusmesh-studio MODULES ${VTK_LIBRARIES})

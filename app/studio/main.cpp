@@ -1,0 +1,121 @@
+// trusmesh-studio [IMAGE | SESSION.json] [--session SESSION.json] [--screenshot FILE.png]
+//                 [--benchmark-reslice N] [--size WxH]
+#include "app/studio/benchmark.h"
+#include "app/studio/main_window.h"
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <QVTKOpenGLNativeWidget.h>
+
+#include <cstdio>
+#include <iostream>
+
+using trusmesh::studio::MainWindow;
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("trusmesh");
+  QApplication::setApplicationName("trusmesh-studio");
+  QApplication::setApplicationVersion(TRUSMESH_VERSION);
+
+  QCommandLineParser cli;
+  cli.setApplicationDescription(
+      "trusmesh studio: draw partial and full prostate contours on oblique slices of a 3D TRUS volume.\n"
+      "With no IMAGE it opens the embedded demo phantom and its session.");
+  cli.addHelpOption();
+  cli.addVersionOption();
+  cli.addPositionalArgument("IMAGE", "a 3D image (.mha .mhd .nrrd .nhdr .nii .nii.gz) or a session (.json)", "[IMAGE]");
+  QCommandLineOption session_opt("session", "open this session (and the image it names)", "SESSION.json");
+  QCommandLineOption shot_opt("screenshot", "render, save a PNG of the whole window and exit", "FILE.png");
+  QCommandLineOption bench_opt("benchmark-reslice", "tilt the plane through N oblique positions, print timings, exit", "N");
+  QCommandLineOption size_opt("size", "window size (default 1600x1000)", "WxH", "1600x1000");
+  cli.addOptions({session_opt, shot_opt, bench_opt, size_opt});
+  cli.process(app);
+
+  const QStringList args = cli.positionalArguments();
+  if (args.size() > 1) {
+    std::fprintf(stderr, "error: at most one IMAGE (got %d)\n", static_cast<int>(args.size()));
+    return 2;
+  }
+  int w = 1600, h = 1000;
+  {
+    const QStringList wh = cli.value(size_opt).split('x');
+    bool ok1 = false, ok2 = false;
+    if (wh.size() == 2) {
+      w = wh[0].toInt(&ok1);
+      h = wh[1].toInt(&ok2);
+    }
+    if (!ok1 || !ok2 || w < 400 || h < 300) {
+      std::fprintf(stderr, "error: --size: expected WxH (at least 400x300), got '%s'\n", cli.value(size_opt).toLocal8Bit().constData());
+      return 2;
+    }
+  }
+  int bench = 0;
+  if (cli.isSet(bench_opt)) {
+    bool ok = false;
+    bench = cli.value(bench_opt).toInt(&ok);
+    if (!ok || bench < 1) {
+      std::fprintf(stderr, "error: --benchmark-reslice: expected a positive number, got '%s'\n",
+                   cli.value(bench_opt).toLocal8Bit().constData());
+      return 2;
+    }
+  }
+  const QString shot = cli.value(shot_opt);
+  const bool batch = !shot.isEmpty() || bench > 0;
+
+  MainWindow window;
+  window.setBatchMode(batch);
+  window.resize(w, h);
+  window.show();
+
+  QString image = args.isEmpty() ? QString() : args.front();
+  QString session = cli.value(session_opt);
+  if (session.isEmpty() && image.endsWith(".json", Qt::CaseInsensitive)) {
+    session = image;
+    image.clear();
+  }
+
+  if (batch) {
+    QObject::connect(&window, &MainWindow::loaded, &app, [&](bool ok) {
+      if (window.isLoading()) return;  // a session's image is still coming
+      if (!ok) {
+        QApplication::exit(2);
+        return;
+      }
+      // Let the views settle at their final size, then do the job.
+      QTimer::singleShot(300, &app, [&] {
+        if (bench > 0) {
+          const auto r = trusmesh::studio::run_reslice_benchmark(window, bench);
+          std::cout << trusmesh::studio::format_benchmark(r) << std::flush;
+          if (!shot.isEmpty()) window.resize(w, h);
+        }
+        if (!shot.isEmpty()) {
+          for (int i = 0; i < 10; ++i) QApplication::processEvents();
+          const QImage img = window.grabWindow();
+          if (img.isNull() || !img.save(shot, "PNG")) {
+            std::fprintf(stderr, "error: %s: cannot write the screenshot\n", shot.toLocal8Bit().constData());
+            QApplication::exit(2);
+            return;
+          }
+          std::printf("screenshot: %s (%d x %d)\n", shot.toLocal8Bit().constData(), img.width(), img.height());
+        }
+        QApplication::exit(0);
+      });
+    });
+  }
+
+  // Open after the event loop starts, so the window is up while loading.
+  QTimer::singleShot(0, &window, [&] {
+    if (!session.isEmpty()) {
+      window.openSession(session, image);  // an IMAGE given too replaces the one the session names
+    } else if (!image.isEmpty()) {
+      window.openImage(image);
+    } else {
+      window.openDefault();
+    }
+  });
+  return app.exec();
+}

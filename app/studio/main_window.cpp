@@ -1,0 +1,561 @@
+#include "app/studio/main_window.h"
+
+#include "core/contour_list.h"
+#include "io/session_json.h"
+
+#include <QAction>
+#include <QActionGroup>
+#include <QApplication>
+#include <QCloseEvent>
+#include <QDockWidget>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QLabel>
+#include <QMenu>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QPainter>
+#include <QPointer>
+#include <QProgressBar>
+#include <QSettings>
+#include <QSplitter>
+#include <QStatusBar>
+#include <QToolBar>
+#include <QToolButton>
+#include <QtConcurrent/QtConcurrent>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace trusmesh::studio {
+
+namespace {
+constexpr int kMaxRecent = 8;
+const char* kRecentKey = "recent";
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+  setObjectName("trusmeshStudio");
+  slice_ = new SliceViewWidget(&coord_, &model_, this);
+  slice_->setObjectName("sliceView");
+  volume_ = new VolumeViewWidget(&coord_, &model_, this);
+  volume_->setObjectName("volumeView");
+  auto* split = new QSplitter(Qt::Horizontal, this);
+  split->addWidget(slice_);
+  split->addWidget(volume_);
+  split->setStretchFactor(0, 3);
+  split->setStretchFactor(1, 2);
+  split->setChildrenCollapsible(false);
+  setCentralWidget(split);
+
+  panel_ = new ContourPanel(&coord_, &model_, this);
+  auto* dock = new QDockWidget(tr("Contours and display"), this);
+  dock->setObjectName("panelDock");
+  dock->setWidget(panel_);
+  dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
+  addDockWidget(Qt::RightDockWidgetArea, dock);
+  resizeDocks({dock}, {340}, Qt::Horizontal);
+
+  buildActions();
+  buildMenus();
+  buildStatusBar();
+
+  watcher_ = new QFutureWatcher<LoadedImage>(this);
+  connect(watcher_, &QFutureWatcher<LoadedImage>::finished, this, [this] {
+    LoadedImage r = watcher_->result();
+    loading_ = false;
+    progress_->hide();
+    cancel_button_->hide();
+    for (const char* n : {"openImage", "openSession", "openDefault"}) action(n)->setEnabled(true);
+    recent_menu_->setEnabled(true);
+    auto apply = std::move(pending_apply_);
+    pending_apply_ = nullptr;
+    if (r.cancelled) {
+      statusBar()->showMessage(tr("Loading cancelled"), 4000);
+      emit loaded(false);
+      return;
+    }
+    if (!r.error.empty()) {
+      showError(QString::fromStdString(r.error));
+      emit loaded(false);
+      return;
+    }
+    if (apply) apply(r);
+    emit loaded(true);
+  });
+
+  connect(slice_, &SliceViewWidget::cursorInfo, this, [this](double x, double y, double z, double v) {
+    pos_label_->setText(QString::asprintf("(%.2f, %.2f, %.2f) mm", x, y, z));
+    value_label_->setText(std::isnan(v) ? tr("outside") : QString::asprintf("value %.4g", v));
+  });
+  connect(slice_, &SliceViewWidget::cursorLeft, this, [this] {
+    pos_label_->setText(" ");
+    value_label_->setText(" ");
+  });
+  connect(slice_, &SliceViewWidget::strokeChanged, this, &MainWindow::updateStrokeActions);
+  connect(slice_, &SliceViewWidget::contourCommitted, this, [this](int id) {
+    statusBar()->showMessage(tr("Contour %1 added").arg(id), 3000);
+  });
+  connect(&coord_, &SliceCoordinator::planeChanged, this, &MainWindow::updatePlaneStatus);
+  connect(&coord_, &SliceCoordinator::toolChanged, this, [this](StudioTool t) {
+    action("navigate")->setChecked(t == StudioTool::Navigate);
+    action("draw")->setChecked(t == StudioTool::Draw);
+    action("windowLevel")->setChecked(t == StudioTool::WindowLevel);
+    updateStrokeActions();
+  });
+  connect(&model_, &SessionModel::dirtyChanged, this, [this](bool d) { setWindowModified(d); });
+  connect(&model_, &SessionModel::contoursChanged, this, [this] {
+    action("undo")->setEnabled(model_.canUndo());
+    action("redo")->setEnabled(model_.canRedo());
+  });
+  connect(&model_, &SessionModel::selectionChanged, this, &MainWindow::selectionMoved);
+  connect(panel_, &ContourPanel::deleteRequested, this, [this] { action("delete")->trigger(); });
+  connect(panel_, &ContourPanel::autoRequested, this, [this] { action("autoWL")->trigger(); });
+  connect(panel_, &ContourPanel::resetRequested, this, [this] { action("resetWL")->trigger(); });
+
+  updateTitle();
+  updateStrokeActions();
+  updatePlaneStatus();
+  resize(1600, 1000);
+}
+
+MainWindow::~MainWindow() {
+  if (cancel_flag_) cancel_flag_->store(true);
+  if (watcher_) watcher_->waitForFinished();
+}
+
+QAction* MainWindow::makeAction(const QString& name, const QString& text, const QKeySequence& key, std::function<void()> fn) {
+  auto* a = new QAction(text, this);
+  a->setObjectName(name);
+  if (!key.isEmpty()) a->setShortcut(key);
+  a->setShortcutContext(Qt::WindowShortcut);
+  connect(a, &QAction::triggered, this, [fn = std::move(fn)] { fn(); });
+  addAction(a);  // shortcuts work whether or not the action is in a menu
+  return a;
+}
+
+QAction* MainWindow::action(const QString& name) const { return findChild<QAction*>(name); }
+
+void MainWindow::buildActions() {
+  // Files
+  makeAction("openImage", tr("Open &Image..."), QKeySequence::Open, [this] {
+    if (!maybeDiscard()) return;
+    const QString p = QFileDialog::getOpenFileName(this, tr("Open image"), QString(),
+                                                   tr("Images (*.mha *.mhd *.nrrd *.nhdr *.nii *.nii.gz);;All files (*)"));
+    if (!p.isEmpty()) openImage(p);
+  });
+  makeAction("openSession", tr("Open &Session..."), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_O), [this] {
+    if (!maybeDiscard()) return;
+    const QString p = QFileDialog::getOpenFileName(this, tr("Open session"), QString(), tr("Sessions (*.json);;All files (*)"));
+    if (!p.isEmpty()) openSession(p);
+  });
+  makeAction("openDefault", tr("Open the &Demo Phantom"), QKeySequence(), [this] {
+    if (maybeDiscard()) openDefault();
+  });
+  makeAction("save", tr("&Save Session"), QKeySequence::Save, [this] {
+    if (session_path_.isEmpty())
+      action("saveAs")->trigger();
+    else
+      saveSession(session_path_);
+  });
+  makeAction("saveAs", tr("Save Session &As..."), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S), [this] {
+    QString start = session_path_;
+    if (start.isEmpty() && !image_path_.isEmpty()) start = QFileInfo(image_path_).absolutePath() + "/session.json";
+    const QString p = QFileDialog::getSaveFileName(this, tr("Save session"), start, tr("Sessions (*.json)"));
+    if (!p.isEmpty()) saveSession(p.endsWith(".json") ? p : p + ".json");
+  });
+  makeAction("quit", tr("&Quit"), QKeySequence(Qt::CTRL | Qt::Key_Q), [this] { close(); });
+
+  // Modes (explicit and exclusive)
+  auto* modes = new QActionGroup(this);
+  auto mode = [&](const char* name, const QString& text, Qt::Key key, StudioTool t, const QString& tip) {
+    QAction* a = makeAction(name, text, QKeySequence(key), [this, t] { coord_.setTool(t); });
+    a->setCheckable(true);
+    a->setToolTip(tip);
+    modes->addAction(a);
+    return a;
+  };
+  mode("navigate", tr("&Navigate"), Qt::Key_N, StudioTool::Navigate,
+       tr("Navigate (N): drag tilts, Shift+drag slides, wheel moves, right-drag zooms, middle-drag pans"))
+      ->setChecked(true);
+  mode("draw", tr("&Draw"), Qt::Key_D, StudioTool::Draw,
+       tr("Draw (D): drag = freehand stroke, clicks = polyline, Enter / double-click finishes, Shift+Enter closes"));
+  mode("windowLevel", tr("&Window/Level"), Qt::Key_W, StudioTool::WindowLevel,
+       tr("Window/level (W): drag right widens the window, drag down raises the level"));
+
+  // View
+  makeAction("axial", tr("&Axial"), QKeySequence(Qt::Key_A), [this] { snap(Orientation::Axial); });
+  makeAction("sagittal", tr("&Sagittal"), QKeySequence(Qt::Key_S), [this] { snap(Orientation::Sagittal); });
+  makeAction("coronal", tr("&Coronal"), QKeySequence(Qt::Key_C), [this] { snap(Orientation::Coronal); });
+  makeAction("reset", tr("&Reset View"), QKeySequence(Qt::Key_R), [this] { resetView(); });
+  makeAction("autoWL", tr("A&uto Window/Level"), QKeySequence(Qt::CTRL | Qt::Key_J),
+             [this] { coord_.setWindowLevel(slice_->autoWindowLevel()); });
+  makeAction("resetWL", tr("Reset Window/&Level"), QKeySequence(), [this] { coord_.setWindowLevel(initial_wl_); });
+
+  // Drawing
+  QAction* finish = makeAction("finish", tr("&Finish Contour"), QKeySequence(Qt::Key_Return), [this] { slice_->finishStroke(false); });
+  finish->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
+  QAction* close_it = makeAction("close", tr("Finish and &Close Contour"), QKeySequence(Qt::SHIFT | Qt::Key_Return),
+                                 [this] { slice_->finishStroke(true); });
+  close_it->setShortcuts({QKeySequence(Qt::SHIFT | Qt::Key_Return), QKeySequence(Qt::SHIFT | Qt::Key_Enter)});
+  makeAction("dropLast", tr("&Remove Last Point"), QKeySequence(Qt::Key_Backspace), [this] { slice_->dropLastPoint(); });
+  makeAction("cancel", tr("Ca&ncel Stroke"), QKeySequence(Qt::Key_Escape), [this] { slice_->cancelStroke(); });
+  makeAction("delete", tr("&Delete Contour"), QKeySequence(QKeySequence::Delete), [this] {
+    if (model_.selected()) model_.removeContour(model_.selected());
+  });
+  makeAction("undo", tr("&Undo"), QKeySequence::Undo, [this] { model_.undo(); })->setEnabled(false);
+  QAction* redo = makeAction("redo", tr("&Redo"), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), [this] { model_.redo(); });
+  redo->setShortcuts({QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence(Qt::CTRL | Qt::Key_Y)});
+  redo->setEnabled(false);
+}
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  file->addAction(action("openImage"));
+  file->addAction(action("openSession"));
+  recent_menu_ = file->addMenu(tr("Open &Recent"));
+  file->addAction(action("openDefault"));
+  file->addSeparator();
+  file->addAction(action("save"));
+  file->addAction(action("saveAs"));
+  file->addSeparator();
+  file->addAction(action("quit"));
+  rebuildRecentMenu();
+
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  for (const char* n : {"undo", "redo"}) edit->addAction(action(n));
+  edit->addSeparator();
+  for (const char* n : {"finish", "close", "dropLast", "cancel"}) edit->addAction(action(n));
+  edit->addSeparator();
+  edit->addAction(action("delete"));
+
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  for (const char* n : {"navigate", "draw", "windowLevel"}) view->addAction(action(n));
+  view->addSeparator();
+  for (const char* n : {"axial", "sagittal", "coronal", "reset"}) view->addAction(action(n));
+  view->addSeparator();
+  for (const char* n : {"autoWL", "resetWL"}) view->addAction(action(n));
+
+  QToolBar* tools = addToolBar(tr("Tools"));
+  tools->setObjectName("toolsBar");
+  tools->setMovable(false);
+  for (const char* n : {"navigate", "draw", "windowLevel"}) tools->addAction(action(n));
+  tools->addSeparator();
+  for (const char* n : {"axial", "sagittal", "coronal", "reset"}) tools->addAction(action(n));
+  tools->addSeparator();
+  tools->addAction(action("autoWL"));
+  tools->addSeparator();
+  for (const char* n : {"finish", "close", "undo"}) tools->addAction(action(n));
+}
+
+void MainWindow::buildStatusBar() {
+  pos_label_ = new QLabel(" ", this);
+  pos_label_->setMinimumWidth(230);
+  value_label_ = new QLabel(" ", this);
+  value_label_->setMinimumWidth(110);
+  plane_label_ = new QLabel(" ", this);
+  progress_ = new QProgressBar(this);
+  progress_->setRange(0, 1000);
+  progress_->setMaximumWidth(220);
+  progress_->hide();
+  cancel_button_ = new QToolButton(this);
+  cancel_button_->setText(tr("Cancel"));
+  cancel_button_->hide();
+  connect(cancel_button_, &QToolButton::clicked, this, [this] {
+    if (cancel_flag_) cancel_flag_->store(true);
+  });
+  statusBar()->addPermanentWidget(progress_);
+  statusBar()->addPermanentWidget(cancel_button_);
+  statusBar()->addPermanentWidget(pos_label_);
+  statusBar()->addPermanentWidget(value_label_);
+  statusBar()->addPermanentWidget(plane_label_);
+}
+
+QString MainWindow::statusPosition() const { return pos_label_->text() + " " + value_label_->text(); }
+QString MainWindow::statusPlane() const { return plane_label_->text(); }
+
+// ---- loading ------------------------------------------------------------------
+
+void MainWindow::startLoad(const QString& what, std::function<LoadedImage(const io::Progress&)> work,
+                           std::function<void(LoadedImage&)> apply) {
+  if (loading_) {
+    showError(tr("%1: another file is still loading").arg(what));
+    return;
+  }
+  loading_ = true;
+  pending_apply_ = std::move(apply);
+  cancel_flag_ = std::make_shared<std::atomic<bool>>(false);
+  progress_->setValue(0);
+  progress_->setFormat(QFileInfo(what).fileName() + " %p%");
+  progress_->show();
+  cancel_button_->show();
+  for (const char* n : {"openImage", "openSession", "openDefault"}) action(n)->setEnabled(false);
+  recent_menu_->setEnabled(false);
+  statusBar()->showMessage(tr("Loading %1 ...").arg(what));
+  QPointer<QProgressBar> bar = progress_;
+  auto flag = cancel_flag_;
+  io::Progress progress = [bar, flag](double f) {
+    QMetaObject::invokeMethod(
+        qApp, [bar, f] { if (bar) bar->setValue(static_cast<int>(f * 1000)); }, Qt::QueuedConnection);
+    return !flag->load();
+  };
+  watcher_->setFuture(QtConcurrent::run([work = std::move(work), progress] { return work(progress); }));
+}
+
+void MainWindow::setVolume(std::shared_ptr<const Volume> v, const std::optional<Display>& display) {
+  WindowLevel wl = volume_window_level(*v);
+  if (display) {
+    wl.window = display->window;
+    wl.level = display->level;
+  }
+  initial_wl_ = wl;
+  coord_.setVolume(std::move(v));
+  coord_.setWindowLevel(wl);
+  slice_->fitToVolume();
+  volume_->resetCamera();
+}
+
+void MainWindow::openImage(const QString& path) {
+  const std::string p = path.toStdString();
+  startLoad(path, [p](const io::Progress& pr) { return load_image(p, pr); },
+            [this, path](LoadedImage& r) {
+              Session s;
+              model_.reset(s);
+              setVolume(r.volume, std::nullopt);
+              image_path_ = QString::fromStdString(r.path);
+              image_sha_ = QString::fromStdString(r.sha256);
+              session_path_.clear();
+              addRecent(QFileInfo(path).absoluteFilePath());
+              updateTitle();
+              statusBar()->showMessage(tr("Opened %1").arg(path), 4000);
+            });
+}
+
+void MainWindow::openSession(const QString& path, const QString& image_override) {
+  Session s;
+  try {
+    s = io::read_session(path.toStdString());
+  } catch (const std::exception& e) {
+    showError(QString::fromUtf8(e.what()));
+    emit loaded(false);
+    return;
+  }
+  const QString abs = QFileInfo(path).absoluteFilePath();
+  auto finish = [this, abs](Session session, const QString& image, const QString& sha) {
+    const std::optional<Display> display = session.display;
+    if (display) {
+      WindowLevel wl{display->window, display->level};
+      initial_wl_ = wl;
+      coord_.setWindowLevel(wl);
+    }
+    model_.reset(std::move(session));
+    session_path_ = abs;
+    image_path_ = image;
+    image_sha_ = sha;
+    addRecent(abs);
+    updateTitle();
+    statusBar()->showMessage(tr("Opened %1").arg(abs), 4000);
+  };
+  if (!s.image && image_override.isEmpty()) {  // contours only: keep the current image
+    finish(std::move(s), image_path_, image_sha_);
+    emit loaded(true);
+    return;
+  }
+  const std::string image = image_override.isEmpty() ? resolve_image_path(abs.toStdString(), s.image->path)
+                                                     : QFileInfo(image_override).absoluteFilePath().toStdString();
+  const std::string expected = image_override.isEmpty() ? s.image->sha256 : std::string();
+  startLoad(QString::fromStdString(image), [image](const io::Progress& pr) { return load_image(image, pr); },
+            [this, s, expected, finish, abs](LoadedImage& r) mutable {
+              if (!expected.empty() && expected != r.sha256)
+                showWarning(tr("%1: the image has changed since the session %2 was saved (SHA-256 differs); "
+                               "the contours may not match it.")
+                                .arg(QString::fromStdString(r.path), abs));
+              setVolume(r.volume, s.display);
+              finish(std::move(s), QString::fromStdString(r.path), QString::fromStdString(r.sha256));
+            });
+}
+
+void MainWindow::openDefault() {
+  const QString def = QString::fromStdString(default_session_path());
+  if (QFileInfo::exists(def)) {
+    openSession(def);
+    return;
+  }
+  startLoad(tr("built-in phantom"), [](const io::Progress& pr) { return make_builtin_phantom(pr); },
+            [this](LoadedImage& r) {
+              setVolume(r.volume, r.session ? r.session->display : std::nullopt);
+              model_.reset(r.session.value_or(Session{}));
+              image_path_.clear();
+              image_sha_.clear();
+              session_path_.clear();
+              updateTitle();
+            });
+}
+
+bool MainWindow::saveSession(const QString& path) {
+  const std::string p = QFileInfo(path).absoluteFilePath().toStdString();
+  try {
+    const Session s = session_for_saving(model_.session(), p, image_path_.toStdString(), image_sha_.toStdString(),
+                                         coord_.windowLevel());
+    io::write_session(p, s);
+  } catch (const std::exception& e) {
+    showError(QString::fromUtf8(e.what()));
+    return false;
+  }
+  session_path_ = QString::fromStdString(p);
+  model_.setDirty(false);
+  addRecent(session_path_);
+  updateTitle();
+  statusBar()->showMessage(tr("Saved %1").arg(session_path_), 4000);
+  return true;
+}
+
+// ---- messages, recent files, title ---------------------------------------------
+
+void MainWindow::showError(const QString& text) {
+  last_error_ = text;
+  if (batch_) {
+    std::fprintf(stderr, "error: %s\n", text.toLocal8Bit().constData());
+    return;
+  }
+  auto* box = new QMessageBox(QMessageBox::Critical, tr("trusmesh studio"), text, QMessageBox::Ok, this);
+  box->setObjectName("errorDialog");
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->open();  // not exec(): the window stays live and keeps what the user had
+}
+
+void MainWindow::showWarning(const QString& text) {
+  last_error_ = text;
+  if (batch_) {
+    std::fprintf(stderr, "warning: %s\n", text.toLocal8Bit().constData());
+    return;
+  }
+  auto* box = new QMessageBox(QMessageBox::Warning, tr("trusmesh studio"), text, QMessageBox::Ok, this);
+  box->setObjectName("warningDialog");
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->open();
+}
+
+bool MainWindow::maybeDiscard() {
+  if (!confirm_discard_ || !model_.dirty() || batch_) return true;
+  const auto b = QMessageBox::question(this, tr("trusmesh studio"), tr("The session has unsaved changes. Save them first?"),
+                                       QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+  if (b == QMessageBox::Cancel) return false;
+  if (b == QMessageBox::Save) {
+    action("save")->trigger();
+    return !model_.dirty();
+  }
+  return true;
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  if (maybeDiscard())
+    e->accept();
+  else
+    e->ignore();
+}
+
+void MainWindow::addRecent(const QString& path) {
+  QSettings settings;
+  QStringList list = settings.value(kRecentKey).toStringList();
+  list.removeAll(path);
+  list.prepend(path);
+  while (list.size() > kMaxRecent) list.removeLast();
+  settings.setValue(kRecentKey, list);
+  rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+  recent_menu_->clear();
+  const QStringList list = QSettings().value(kRecentKey).toStringList();
+  for (const QString& p : list) {
+    QAction* a = recent_menu_->addAction(QFileInfo(p).fileName() + "  —  " + QFileInfo(p).absolutePath());
+    connect(a, &QAction::triggered, this, [this, p] {
+      if (!maybeDiscard()) return;
+      if (p.endsWith(".json", Qt::CaseInsensitive))
+        openSession(p);
+      else
+        openImage(p);
+    });
+  }
+  recent_menu_->setEnabled(!list.isEmpty() && !loading_);
+}
+
+void MainWindow::updateTitle() {
+  QString name = tr("built-in phantom");
+  if (!session_path_.isEmpty())
+    name = QFileInfo(session_path_).fileName();
+  else if (!image_path_.isEmpty())
+    name = QFileInfo(image_path_).fileName() + tr(" (new session)");
+  setWindowTitle(tr("trusmesh studio — %1[*]").arg(name));
+  setWindowModified(model_.dirty());
+}
+
+void MainWindow::updateStrokeActions() {
+  const DrawingTool& d = slice_->drawingTool();
+  const bool drawing = coord_.tool() == StudioTool::Draw;
+  action("finish")->setEnabled(drawing && d.can_finish());
+  action("close")->setEnabled(drawing && d.can_close());
+  action("dropLast")->setEnabled(drawing && d.can_drop_last());
+  action("cancel")->setEnabled(d.can_cancel());
+}
+
+void MainWindow::updatePlaneStatus() {
+  const auto& v = coord_.volume();
+  const SlicePlane& p = coord_.plane();
+  if (!v) {
+    plane_label_->setText(tr("no image"));
+    return;
+  }
+  plane_label_->setText(QString::fromStdString(describe_plane(&v->grid, p.plane())) +
+                        QString::asprintf("  rot %.1f°", p.in_plane_rotation() * 180.0 / M_PI));
+}
+
+// ---- view actions -----------------------------------------------------------
+
+void MainWindow::snap(Orientation o) {
+  const auto& v = coord_.volume();
+  if (!v) return;
+  coord_.setPlane(image_plane(v->grid, o, coord_.plane().origin()));
+  slice_->centerOn(Eigen::Vector2d::Zero());
+}
+
+void MainWindow::resetView() {
+  const auto& v = coord_.volume();
+  if (!v) return;
+  coord_.setPlane(default_plane(v->grid));
+  slice_->fitToVolume();
+  volume_->resetCamera();
+}
+
+void MainWindow::selectionMoved(int id) {
+  const int i = find_contour(model_.session(), id);
+  if (i < 0) return;
+  const Contour& c = model_.session().contours[static_cast<std::size_t>(i)];
+  try {
+    coord_.setPlane(plane_for_contour(c, coord_.plane()));
+    slice_->centerOn(Eigen::Vector2d::Zero());
+  } catch (const std::exception& e) {
+    statusBar()->showMessage(QString::fromUtf8(e.what()), 4000);
+  }
+}
+
+QImage MainWindow::grabWindow() {
+  slice_->renderNow();
+  volume_->renderNow();
+  QApplication::processEvents();
+  QImage image = grab().toImage();
+  // QWidget::grab() may leave GL widgets blank on some platforms: paint their
+  // framebuffers over the grab to be sure.
+  QPainter painter(&image);
+  for (QOpenGLWidget* w : {static_cast<QOpenGLWidget*>(slice_), static_cast<QOpenGLWidget*>(volume_)}) {
+    const QImage fb = w->grabFramebuffer();
+    const QPoint at = w->mapTo(this, QPoint(0, 0));
+    painter.drawImage(QRect(at * image.devicePixelRatio(), fb.size()), fb);
+  }
+  painter.end();
+  return image;
+}
+
+}  // namespace trusmesh::studio

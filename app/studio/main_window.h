@@ -1,0 +1,117 @@
+// app/studio/main_window.h — the studio's window: the 2D slice view and the
+// 3D view side by side, the contour/display panel, menus, the toolbar of
+// modes, the status bar (world position and intensity under the cursor, the
+// current plane, load progress). It wires parts together and handles files;
+// the logic lives in core/ (tools, geometry) and in the views.
+#pragma once
+
+#include "app/studio/contour_panel.h"
+#include "app/studio/document.h"
+#include "app/studio/session_model.h"
+#include "app/studio/slice_coordinator.h"
+#include "app/studio/slice_view_widget.h"
+#include "app/studio/volume_view_widget.h"
+
+#include <QFutureWatcher>
+#include <QMainWindow>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+
+class QAction;
+class QLabel;
+class QMenu;
+class QProgressBar;
+class QToolButton;
+
+namespace trusmesh::studio {
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  /// Opens an image as a new session (loaded off the GUI thread; loaded() follows).
+  void openImage(const QString& path);
+  /// Opens a session and the image it names (relative to the session's
+  /// folder), or `image` instead if given. A session without an image keeps
+  /// the current one. On any error the current session and image stay.
+  void openSession(const QString& path, const QString& image = QString());
+  /// The embedded default: kDefaultSession if it exists, else the built-in phantom.
+  void openDefault();
+  /// Saves the session (contours, image path + checksum, window/level) atomically.
+  bool saveSession(const QString& path);
+  bool isLoading() const { return loading_; }
+
+  /// Batch mode (--screenshot, --benchmark-reslice): errors go to stderr, no dialogs.
+  void setBatchMode(bool on) { batch_ = on; }
+  /// Ask before discarding unsaved contours (off in tests).
+  void setConfirmDiscard(bool on) { confirm_discard_ = on; }
+
+  SliceCoordinator* coordinator() { return &coord_; }
+  SessionModel* sessionModel() { return &model_; }
+  SliceViewWidget* sliceView() { return slice_; }
+  VolumeViewWidget* volumeView() { return volume_; }
+  ContourPanel* panel() { return panel_; }
+  QString imagePath() const { return image_path_; }
+  QString imageSha256() const { return image_sha_; }
+  QString sessionPath() const { return session_path_; }
+  QString lastError() const { return last_error_; }
+  QString statusPosition() const;
+  QString statusPlane() const;
+  /// The action with this objectName (e.g. "draw", "axial", "save"), or nullptr.
+  QAction* action(const QString& name) const;
+  /// Renders both views now and grabs the whole window, 3D content included.
+  QImage grabWindow();
+
+ signals:
+  /// A load (image or session) finished; ok = false if it failed or was cancelled.
+  void loaded(bool ok);
+
+ protected:
+  void closeEvent(QCloseEvent* e) override;
+
+ private:
+  void buildActions();
+  void buildMenus();
+  void buildStatusBar();
+  void startLoad(const QString& what, std::function<LoadedImage(const io::Progress&)> work,
+                 std::function<void(LoadedImage&)> apply);
+  void setVolume(std::shared_ptr<const Volume> v, const std::optional<Display>& display);
+  void showError(const QString& text);
+  void showWarning(const QString& text);
+  bool maybeDiscard();
+  void addRecent(const QString& path);
+  void rebuildRecentMenu();
+  void updateTitle();
+  void updateStrokeActions();
+  void updatePlaneStatus();
+  void snap(Orientation o);
+  void resetView();
+  void selectionMoved(int id);
+  QAction* makeAction(const QString& name, const QString& text, const QKeySequence& key, std::function<void()> fn);
+
+  SliceCoordinator coord_;
+  SessionModel model_;
+  SliceViewWidget* slice_ = nullptr;
+  VolumeViewWidget* volume_ = nullptr;
+  ContourPanel* panel_ = nullptr;
+  QLabel* pos_label_ = nullptr;
+  QLabel* value_label_ = nullptr;
+  QLabel* plane_label_ = nullptr;
+  QProgressBar* progress_ = nullptr;
+  QToolButton* cancel_button_ = nullptr;
+  QMenu* recent_menu_ = nullptr;
+  QFutureWatcher<LoadedImage>* watcher_ = nullptr;
+  std::function<void(LoadedImage&)> pending_apply_;
+  std::shared_ptr<std::atomic<bool>> cancel_flag_;
+  bool loading_ = false;
+  bool batch_ = false;
+  bool confirm_discard_ = true;
+  QString image_path_, image_sha_, session_path_, last_error_;
+  WindowLevel initial_wl_;
+};
+
+}  // namespace trusmesh::studio

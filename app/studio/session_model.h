@@ -1,0 +1,58 @@
+// app/studio/session_model.h — the open session (plain trusmesh::Session) with
+// what the studio adds around it: which contour is selected, which are hidden,
+// undo/redo (core SessionHistory) and the unsaved-changes flag. Views observe
+// its signals.
+#pragma once
+
+#include "core/contour_list.h"
+#include "core/session.h"
+
+#include <QObject>
+
+#include <set>
+
+namespace trusmesh::studio {
+
+class SessionModel : public QObject {
+  Q_OBJECT
+ public:
+  explicit SessionModel(QObject* parent = nullptr) : QObject(parent) {}
+
+  const Session& session() const { return session_; }
+  /// A new document: replaces the session, clears selection, hidden set and
+  /// history, marks it saved.
+  void reset(Session session);
+  /// Adds a contour (id 0 gets next_contour_id()); returns its id. Undoable.
+  int addContour(Contour c);
+  /// Removes the contour with `id` (no-op if absent). Undoable.
+  void removeContour(int id);
+  bool undo();
+  bool redo();
+  bool canUndo() const { return history_.can_undo(); }
+  bool canRedo() const { return history_.can_redo(); }
+
+  void setVisible(int id, bool visible);
+  bool isVisible(int id) const { return hidden_.count(id) == 0; }
+  const std::set<int>& hidden() const { return hidden_; }
+
+  int selected() const { return selected_; }  ///< 0 = none
+  void select(int id);
+
+  bool dirty() const { return dirty_; }
+  void setDirty(bool d);
+
+ signals:
+  void contoursChanged();
+  void selectionChanged(int id);
+  void dirtyChanged(bool dirty);
+
+ private:
+  void changed();
+  Session session_;
+  SessionHistory history_;
+  std::set<int> hidden_;
+  int selected_ = 0;
+  bool dirty_ = false;
+};
+
+}  // namespace trusmesh::studio

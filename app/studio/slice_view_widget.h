@@ -1,0 +1,127 @@
+// app/studio/slice_view_widget.h — the 2D slice view: the volume resliced on
+// the coordinator's plane at exactly the view's pixels (each screen pixel is
+// the volume's trilinear value at the world point it maps to), the contours
+// on the plane, faint marks where other contours cross it, the stroke being
+// drawn, the plane origin's crosshair and orientation letters.
+//
+// The event handler is thin: it turns a Qt mouse event into screen (device
+// px) and plane (mm) coordinates once, asks core's tool_for_button() which
+// tool takes it, and calls that Qt-free tool's push / drag / release
+// (core/navigation_tool.h, core/drawing_tool.h, core/window_level.h).
+#pragma once
+
+#include "app/studio/session_model.h"
+#include "app/studio/slice_coordinator.h"
+#include "app/studio/slice_reslicer.h"
+#include "core/drawing_tool.h"
+#include "core/navigation_tool.h"
+#include "core/slice_view.h"
+#include "core/window_level.h"
+
+#include <QVTKOpenGLNativeWidget.h>
+#include <vtkNew.h>
+#include <vtkSmartPointer.h>
+
+#include <array>
+#include <optional>
+#include <vector>
+
+class vtkActor;
+class vtkImageActor;
+class vtkImageData;
+class vtkPolyData;
+class vtkRenderer;
+class vtkTextActor;
+class vtkCornerAnnotation;
+
+namespace trusmesh::studio {
+
+class SliceViewWidget : public QVTKOpenGLNativeWidget {
+  Q_OBJECT
+ public:
+  SliceViewWidget(SliceCoordinator* coordinator, SessionModel* model, QWidget* parent = nullptr);
+  ~SliceViewWidget() override;
+
+  /// The 2D camera (device pixels <-> plane mm).
+  const SliceView& view() const { return view_; }
+  /// Zooms to fit the plane's cut through the volume (R).
+  void fitToVolume();
+  /// Centres the camera on plane point `uv` (mm), keeping the zoom.
+  void centerOn(const Eigen::Vector2d& uv);
+  /// Widget position (logical px, as in QMouseEvent::localPos) to device px.
+  Eigen::Vector2d toScreen(const QPointF& local) const;
+  /// Device px to widget position (logical px).
+  QPointF toLocal(const Eigen::Vector2d& screen) const;
+
+  // Drawing actions (keyboard): each returns whether it did something.
+  bool finishStroke(bool close);
+  bool dropLastPoint();
+  bool cancelStroke();
+  const DrawingTool& drawingTool() const { return drawing_; }
+
+  /// Performs pending updates (reslice, grey mapping, overlays) and renders now.
+  void renderNow();
+  /// The samples currently shown (grid pixels, NaN outside) and their grid.
+  const float* sliceValues() const { return reslicer_.values(); }
+  SliceGrid sliceGrid() const { return shown_grid_; }
+  /// Time of the last reslice + grey mapping, ms.
+  double lastUpdateMs() const { return last_update_ms_; }
+  /// Window/level from the 1st–99th percentiles of the slice on screen (Ctrl+J).
+  WindowLevel autoWindowLevel() const;
+
+ signals:
+  /// The pointer is over `world` (mm) where the volume has `value` (NaN outside).
+  void cursorInfo(double x, double y, double z, double value);
+  void cursorLeft();
+  /// The stroke in progress changed (for enabling Enter / Backspace / Esc).
+  void strokeChanged();
+  /// A stroke became contour `id`.
+  void contourCommitted(int id);
+
+ protected:
+  bool event(QEvent* e) override;
+  void resizeEvent(QResizeEvent* e) override;
+
+ private:
+  enum Dirty : unsigned { kReslice = 1, kGrey = 2, kOverlay = 4 };
+  void request(unsigned what);
+  void onPress(QMouseEvent* e);
+  void onMove(QMouseEvent* e);
+  void onRelease(QMouseEvent* e);
+  void onDoubleClick(QMouseEvent* e);
+  void onWheel(QWheelEvent* e);
+  void reportCursor(const Eigen::Vector2d& screen);
+  void commit(const Stroke& s);
+  void updateSlice();
+  void updateGrey();
+  void updateOverlays();
+  void updateCamera();
+  void updateLabels();
+
+  SliceCoordinator* coord_;
+  SessionModel* model_;
+  SliceView view_;
+  SliceReslicer reslicer_;
+  SliceGrid shown_grid_;
+  NavigationTool nav_;
+  DrawingTool drawing_;
+  WindowLevelTool wl_tool_;
+  std::optional<StudioTool> active_;  // the tool of the gesture in progress
+  Qt::MouseButton active_button_ = Qt::NoButton;
+  unsigned dirty_ = kReslice | kGrey | kOverlay;
+  bool scheduled_ = false;
+  bool fit_pending_ = true;
+  double last_update_ms_ = 0;
+  std::optional<Eigen::Vector2d> last_cursor_;
+
+  vtkNew<vtkRenderer> renderer_;
+  vtkNew<vtkImageData> grey_;
+  vtkNew<vtkImageActor> image_actor_;
+  vtkNew<vtkPolyData> contours_pd_, selected_pd_, crossings_pd_, stroke_pd_, stroke_pts_pd_, rubber_pd_, cross_pd_;
+  vtkNew<vtkActor> contours_actor_, selected_actor_, crossings_actor_, stroke_actor_, stroke_pts_actor_, rubber_actor_,
+      cross_actor_;
+  std::array<vtkSmartPointer<vtkTextActor>, 4> edge_labels_;  // right, left, top, bottom
+  vtkNew<vtkCornerAnnotation> corner_;
+};
+
+}  // namespace trusmesh::studio

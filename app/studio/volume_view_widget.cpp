@@ -1,0 +1,255 @@
+#include "app/studio/volume_view_widget.h"
+
+#include "app/studio/colors.h"
+#include "app/studio/vtk_helpers.h"
+#include "core/contour_list.h"
+
+#include <QEvent>
+#include <QTimer>
+
+#include <vtkActor.h>
+#include <vtkAxesActor.h>
+#include <vtkCamera.h>
+#include <vtkCaptionActor2D.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkImageActor.h>
+#include <vtkImageData.h>
+#include <vtkImageMapper3D.h>
+#include <vtkImageProperty.h>
+#include <vtkMatrix4x4.h>
+#include <vtkOrientationMarkerWidget.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkRenderer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace trusmesh::studio {
+
+namespace {
+
+void setup_lines(vtkActor* actor, vtkPolyData* pd, double width, bool scalars, const Rgb& color, double opacity = 1.0) {
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(pd);
+  mapper->SetScalarVisibility(scalars);
+  mapper->SetColorModeToDirectScalars();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
+  actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+  actor->GetProperty()->SetOpacity(opacity);
+  actor->GetProperty()->SetLighting(false);
+}
+
+}  // namespace
+
+VolumeViewWidget::VolumeViewWidget(SliceCoordinator* coordinator, SessionModel* model, QWidget* parent)
+    : QVTKOpenGLNativeWidget(parent), coord_(coordinator), model_(model), timer_(new QTimer(this)) {
+  setMinimumSize(200, 200);
+  vtkNew<vtkGenericOpenGLRenderWindow> window;
+  setRenderWindow(window);
+  renderWindow()->AddRenderer(renderer_);
+  renderer_->SetBackground(0.09, 0.10, 0.13);
+  renderer_->SetBackground2(0.22, 0.24, 0.30);
+  renderer_->GradientBackgroundOn();
+
+  setup_lines(outline_actor_, outline_pd_, 1.5, false, {0.75, 0.75, 0.8});
+  setup_lines(slice_edge_actor_, slice_edge_pd_, 2, false, {0.3, 1.0, 0.3});
+  setup_lines(contours_actor_, contours_pd_, 2, true, {1, 1, 1}, 0.85);
+  setup_lines(current_actor_, current_pd_, 5, true, {1, 1, 1});
+  for (vtkActor* a : {outline_actor_.Get(), slice_edge_actor_.Get(), contours_actor_.Get(), current_actor_.Get()})
+    renderer_->AddActor(a);
+
+  rgba_->SetExtent(0, 0, 0, 0, 0, 0);
+  rgba_->AllocateScalars(VTK_UNSIGNED_CHAR, 4);
+  slice_actor_->GetMapper()->SetInputData(rgba_);
+  slice_actor_->SetUserMatrix(slice_matrix_);
+  slice_actor_->InterpolateOn();
+  slice_actor_->GetProperty()->SetColorWindow(255);
+  slice_actor_->GetProperty()->SetColorLevel(127.5);
+  renderer_->AddViewProp(slice_actor_);
+
+  axes_->SetXAxisLabelText("L");
+  axes_->SetYAxisLabelText("P");
+  axes_->SetZAxisLabelText("S");
+  axes_->SetShaftTypeToCylinder();
+  axes_->SetTotalLength(1, 1, 1);
+  for (vtkCaptionActor2D* c : {axes_->GetXAxisCaptionActor2D(), axes_->GetYAxisCaptionActor2D(), axes_->GetZAxisCaptionActor2D()}) {
+    c->GetTextActor()->SetTextScaleModeToNone();
+    c->GetCaptionTextProperty()->SetFontSize(14);
+    c->GetCaptionTextProperty()->BoldOn();
+  }
+  marker_->SetOrientationMarker(axes_);
+  marker_->SetInteractor(renderWindow()->GetInteractor());
+  marker_->SetViewport(0.0, 0.0, 0.2, 0.2);
+  marker_->SetEnabled(1);
+  marker_->InteractiveOff();
+
+  timer_->setSingleShot(true);
+  connect(timer_, &QTimer::timeout, this, [this] { renderNow(); });
+  connect(coord_, &SliceCoordinator::volumeChanged, this, [this] {
+    reslicer_.set_volume(coord_->volume());
+    camera_pending_ = true;
+    request(kVolume | kSlice | kColor | kContours);
+  });
+  connect(coord_, &SliceCoordinator::planeChanged, this, [this] { request(kSlice | kColor | kContours); });
+  connect(coord_, &SliceCoordinator::windowLevelChanged, this, [this] { request(kColor); });
+  connect(coord_, &SliceCoordinator::interactionChanged, this, [this](bool on) {
+    if (!on && dirty_) {  // the drag ended: show its final state now
+      timer_->stop();
+      scheduled_ = false;
+      request(0);
+    }
+  });
+  connect(model_, &SessionModel::contoursChanged, this, [this] { request(kContours); });
+  connect(model_, &SessionModel::selectionChanged, this, [this] { request(kContours); });
+}
+
+VolumeViewWidget::~VolumeViewWidget() { marker_->SetEnabled(0); }
+
+bool VolumeViewWidget::event(QEvent* e) {
+  switch (e->type()) {
+    // Keys belong to the studio's actions, not to VTK's interactor style.
+    case QEvent::KeyPress:
+    case QEvent::KeyRelease:
+    case QEvent::ShortcutOverride: return QOpenGLWidget::event(e);
+    default: return QVTKOpenGLNativeWidget::event(e);
+  }
+}
+
+void VolumeViewWidget::request(unsigned what) {
+  dirty_ |= what;
+  if (scheduled_) return;
+  scheduled_ = true;
+  int delay = 0;
+  if (coord_->interacting() && since_render_.isValid()) {
+    const qint64 elapsed = since_render_.elapsed();
+    if (elapsed < throttle_ms) {
+      delay = static_cast<int>(throttle_ms - elapsed);
+      ++throttled_;
+    }
+  }
+  timer_->start(delay);
+}
+
+void VolumeViewWidget::resetCamera() {
+  camera_pending_ = true;
+  request(0);
+}
+
+void VolumeViewWidget::renderNow() {
+  timer_->stop();
+  scheduled_ = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool timed = dirty_ & (kSlice | kColor);
+  if (dirty_ & kVolume) updateVolume();
+  if (dirty_ & kSlice) updateSlice();
+  if (dirty_ & (kSlice | kColor)) updateColor();
+  if (timed) last_update_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (dirty_ & kContours) updateContours();
+  dirty_ = 0;
+  if (camera_pending_ && coord_->volume()) {
+    camera_pending_ = false;
+    const auto& grid = coord_->volume()->grid;
+    const Eigen::Vector3d c = grid_center(grid);
+    double radius = 0;
+    for (const auto& p : grid_corners(grid)) radius = std::max(radius, (p - c).norm());
+    vtkCamera* cam = renderer_->GetActiveCamera();
+    cam->SetFocalPoint(c.x(), c.y(), c.z());
+    cam->SetPosition(c.x() + 0.35 * radius * 3.2, c.y() - radius * 3.2, c.z() + 0.3 * radius * 3.2);  // anterior, a little left and above
+    cam->SetViewUp(0, 0, 1);
+    renderer_->ResetCamera();
+    renderer_->ResetCameraClippingRange();
+  } else {
+    renderer_->ResetCameraClippingRange();
+  }
+  renderWindow()->Render();
+  since_render_.start();
+}
+
+void VolumeViewWidget::updateVolume() {
+  std::vector<Polyline> edges;
+  if (const auto& v = coord_->volume()) {
+    const auto c = grid_corners(v->grid);
+    for (int a = 0; a < 8; ++a)
+      for (int bit = 1; bit < 8; bit <<= 1)
+        if (!(a & bit)) edges.push_back(Polyline{{c[a], c[a | bit]}, false, {0.75, 0.75, 0.8}});
+  }
+  set_polylines(outline_pd_, edges);
+}
+
+void VolumeViewWidget::updateSlice() {
+  const auto& v = coord_->volume();
+  const SlicePlane& plane = coord_->plane();
+  const auto poly = v ? plane_box_intersection(v->grid, plane) : std::vector<Eigen::Vector2d>{};
+  if (poly.empty()) {
+    slice_actor_->SetVisibility(false);
+    set_polylines(slice_edge_pd_, {});
+    return;
+  }
+  Eigen::Vector2d lo = poly.front(), hi = poly.front();
+  for (const auto& p : poly) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double size = (hi - lo).maxCoeff();
+  grid_.spacing = std::max(size / 256.0, 1e-6);
+  grid_.origin = lo;
+  grid_.width = static_cast<int>(std::ceil((hi.x() - lo.x()) / grid_.spacing)) + 1;
+  grid_.height = static_cast<int>(std::ceil((hi.y() - lo.y()) / grid_.spacing)) + 1;
+  reslicer_.reslice(plane, grid_);
+  set_matrix(slice_matrix_, plane.plane_to_world());
+  slice_actor_->SetVisibility(true);
+  Polyline edge;
+  edge.closed = true;
+  for (const auto& p : poly) edge.points.push_back(plane.to_world(p));
+  set_polylines(slice_edge_pd_, {edge});
+}
+
+void VolumeViewWidget::updateColor() {
+  const float* v = reslicer_.values();
+  if (!v || !slice_actor_->GetVisibility()) return;
+  int ext[6];
+  rgba_->GetExtent(ext);
+  if (ext[1] != grid_.width - 1 || ext[3] != grid_.height - 1) {
+    rgba_->SetExtent(0, grid_.width - 1, 0, grid_.height - 1, 0, 0);
+    rgba_->AllocateScalars(VTK_UNSIGNED_CHAR, 4);
+  }
+  rgba_->SetOrigin(grid_.origin.x(), grid_.origin.y(), 0);
+  rgba_->SetSpacing(grid_.spacing, grid_.spacing, 1);
+  auto* out = static_cast<unsigned char*>(rgba_->GetScalarPointer());
+  const WindowLevel& wl = coord_->windowLevel();
+  const std::size_t n = static_cast<std::size_t>(grid_.width) * grid_.height;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool inside = v[i] == v[i];
+    const unsigned char g = wl.grey(v[i]);
+    out[4 * i] = out[4 * i + 1] = out[4 * i + 2] = g;
+    out[4 * i + 3] = inside ? 255 : 0;
+  }
+  rgba_->Modified();
+}
+
+void VolumeViewWidget::updateContours() {
+  const SlicePlane& plane = coord_->plane();
+  const auto& v = coord_->volume();
+  const double tol = v ? 0.5 * voxel_step(v->grid, plane.normal()) : 0.25;
+  std::vector<Polyline> others, current;
+  for (const Contour& c : model_->session().contours) {
+    if (!model_->isVisible(c.id)) continue;
+    Polyline l{c.points, c.closed, contour_color(c.id)};
+    if (c.id == model_->selected() || lies_on_plane(c, plane, tol))
+      current.push_back(std::move(l));
+    else
+      others.push_back(std::move(l));
+  }
+  set_polylines(contours_pd_, others);
+  set_polylines(current_pd_, current);
+}
+
+}  // namespace trusmesh::studio

@@ -1,0 +1,80 @@
+// app/studio/volume_view_widget.h — the 3D view: the volume's outline, the
+// current slice as a textured plane in place (its own coarser reslice of the
+// plane's whole cut through the volume), every visible contour as a coloured
+// polyline (those on the current plane thicker), and an orientation marker
+// (L, P, S). The mouse rotates it freely (VTK trackball camera). While the
+// user drags in the 2D view it renders at most every `throttle_ms` so that
+// it never costs the 2D view frames.
+#pragma once
+
+#include "app/studio/session_model.h"
+#include "app/studio/slice_coordinator.h"
+#include "app/studio/slice_reslicer.h"
+
+#include <QElapsedTimer>
+#include <QVTKOpenGLNativeWidget.h>
+#include <vtkNew.h>
+
+class QTimer;
+class vtkActor;
+class vtkAxesActor;
+class vtkImageActor;
+class vtkImageData;
+class vtkMatrix4x4;
+class vtkOrientationMarkerWidget;
+class vtkPolyData;
+class vtkRenderer;
+
+namespace trusmesh::studio {
+
+class VolumeViewWidget : public QVTKOpenGLNativeWidget {
+  Q_OBJECT
+ public:
+  VolumeViewWidget(SliceCoordinator* coordinator, SessionModel* model, QWidget* parent = nullptr);
+  ~VolumeViewWidget() override;
+
+  /// Looks at the whole volume from the front (anterior), superior up (R).
+  void resetCamera();
+  /// Performs pending updates and renders now (ignores the throttle).
+  void renderNow();
+  /// Time of the last slice reslice + colour mapping, ms.
+  double lastUpdateMs() const { return last_update_ms_; }
+  /// Minimum time between renders while the user drags in the 2D view.
+  int throttle_ms = 150;
+  /// How many renders were skipped or deferred by the throttle.
+  int throttledCount() const { return throttled_; }
+
+ protected:
+  bool event(QEvent* e) override;
+
+ private:
+  enum Dirty : unsigned { kSlice = 1, kColor = 2, kContours = 4, kVolume = 8 };
+  void request(unsigned what);
+  void updateVolume();
+  void updateSlice();
+  void updateColor();
+  void updateContours();
+
+  SliceCoordinator* coord_;
+  SessionModel* model_;
+  SliceReslicer reslicer_;
+  SliceGrid grid_;
+  unsigned dirty_ = kVolume | kSlice | kColor | kContours;
+  bool scheduled_ = false;
+  bool camera_pending_ = true;
+  QTimer* timer_;
+  QElapsedTimer since_render_;
+  int throttled_ = 0;
+  double last_update_ms_ = 0;
+
+  vtkNew<vtkRenderer> renderer_;
+  vtkNew<vtkPolyData> outline_pd_, contours_pd_, current_pd_, slice_edge_pd_;
+  vtkNew<vtkActor> outline_actor_, contours_actor_, current_actor_, slice_edge_actor_;
+  vtkNew<vtkImageData> rgba_;
+  vtkNew<vtkImageActor> slice_actor_;
+  vtkNew<vtkMatrix4x4> slice_matrix_;
+  vtkNew<vtkAxesActor> axes_;
+  vtkNew<vtkOrientationMarkerWidget> marker_;
+};
+
+}  // namespace trusmesh::studio

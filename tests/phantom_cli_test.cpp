@@ -1,0 +1,141 @@
+// `trusmesh phantom -o DIR`: the four files it writes read back with their
+// geometry, the session points at the volume by relative path and SHA-256,
+// and a bad output folder exits 2 with one "error:" line.
+#include "core/session.h"
+#include "io/image_io.h"
+#include "io/mesh_io.h"
+#include "io/session_json.h"
+#include "vspring/validate.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using namespace trusmesh;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+class PhantomCli : public ::testing::Test {
+ protected:
+  fs::path dir;
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("trusmesh_phantom_cli_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  Result run(const std::string& args) const {
+    const fs::path out = dir / ".stdout", err = dir / ".stderr";
+    const std::string cmd = quoted(TRUSMESH_CLI) + " " + args + " >" + quoted(out.string()) + " 2>" + quoted(err.string());
+    Result r;
+    const int status = std::system(cmd.c_str());
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+};
+
+}  // namespace
+
+TEST_F(PhantomCli, WritesVolumeTruthLabelAndSession) {
+  const fs::path out = dir / "ph" / "nested";  // created
+  const Result r = run("phantom -o " + quoted(out.string()) + " --seed 3 --spacing 0.8 --mesh-resolution 32");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::printf("%s", r.out.c_str());
+  EXPECT_EQ(r.out.rfind("phantom: seed 3, ", 0), 0u) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);
+  EXPECT_NE(r.out.find(" mL, "), std::string::npos);
+  EXPECT_NE(r.out.find(" s "), std::string::npos);
+  EXPECT_TRUE(r.err.empty()) << r.err;
+
+  const Volume v = io::read_image((out / "volume.mha").string());
+  EXPECT_EQ(v.file_type, PixelType::UInt8);
+  EXPECT_GT((v.grid.direction - Eigen::Matrix3d::Identity()).norm(), 0.2);
+  EXPECT_NEAR(v.grid.spacing(0), 0.8, 1e-9);
+  const auto [lo, hi] = v.range();
+  EXPECT_EQ(lo, 0.0f);
+  EXPECT_EQ(hi, 255.0f);
+  // compressed: far smaller than the raw voxels
+  EXPECT_LT(fs::file_size(out / "volume.mha"), static_cast<std::uintmax_t>(v.grid.count()) * 3 / 4);
+
+  const Volume label = io::read_image((out / "truth-label.nrrd").string());
+  EXPECT_EQ(label.grid.size, v.grid.size);
+  EXPECT_NEAR((label.grid.direction - v.grid.direction).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((label.grid.origin - v.grid.origin).norm(), 0.0, 1e-4);
+  double inside = 0;
+  for (float x : label.data) inside += x;
+
+  const vspring::TriMesh truth = io::read_mesh((out / "truth.stl").string());
+  const vspring::MeshStats st = vspring::mesh_stats(truth);
+  EXPECT_TRUE(st.watertight());
+  EXPECT_EQ(truth.F.rows(), 12 * 32 * 32);
+  EXPECT_GE(st.volume_ml(), 20.0);
+  EXPECT_LE(st.volume_ml(), 80.0);
+  EXPECT_NEAR(inside * v.grid.spacing.prod() / 1000.0, st.volume_ml(), 0.06 * st.volume_ml());  // coarse voxels
+
+  const Session s = io::read_session((out / "session.json").string());
+  ASSERT_TRUE(s.image.has_value());
+  EXPECT_EQ(s.image->path, "volume.mha");
+  EXPECT_EQ(s.image->sha256, io::sha256_file((out / "volume.mha").string()));
+  EXPECT_GE(s.contours.size(), 10u);
+  ASSERT_TRUE(s.display.has_value());
+  EXPECT_GT(s.display->window, 0.0);
+  EXPECT_EQ(s.extra.count("phantom"), 1u);
+  // every contour point lies inside the written volume's grid
+  for (const Contour& c : s.contours)
+    for (const Eigen::Vector3d& p : c.points) {
+      const Eigen::Vector3d ijk = v.world_to_index(p);
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(ijk(a), 0.0);
+        EXPECT_LE(ijk(a), v.grid.size[static_cast<size_t>(a)] - 1.0);
+      }
+    }
+}
+
+TEST_F(PhantomCli, BadOutputFolderExits2) {
+  const fs::path file = dir / "a-file";
+  std::ofstream(file) << "x";
+  for (const fs::path& bad : {file, file / "sub"}) {
+    const Result r = run("phantom -o " + quoted(bad.string()) + " --spacing 1.5");
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_EQ(slurp(file), "x");
+}
+
+TEST_F(PhantomCli, BadSpacingExits2) {
+  const Result r = run("phantom -o " + quoted((dir / "x").string()) + " --spacing 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
