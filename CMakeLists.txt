@@ -11,9 +11,26 @@ endif()
 option(TRUSMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TRUSMESH_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(TRUSMESH_BUILD_STUDIO "Build the Qt/VTK studio (needs Qt5 and VTK's Qt module)" ON)
+# Checking builds (scripts/sanitize.sh, scripts/fuzz.sh; docs/formats.md
+# "Fuzzing and sanitizers"), each in its own build folder:
+option(TRUSMESH_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(TRUSMESH_FUZZ "Build only the libFuzzer targets of tests/fuzz (Clang), nothing else" OFF)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+endif()
+
+if(TRUSMESH_FUZZ)
+  # A build of its own: only the file readers under test and their fuzzers
+  # (tests/fuzz/CMakeLists.txt), not the rest of the project.
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+if(TRUSMESH_SANITIZE)
+  # Every first-party object instrumented; the first error stops the program
+  # (-fno-sanitize-recover: a UBSan report fails the test instead of scrolling by).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -11,6 +11,7 @@ add_executable(trusmesh
   cli/cmd_sample.cpp
   cli/cmd_eval.cpp
   cli/cmd_study.cpp
+  cli/cmd_info.cpp
   cli/truth.cpp
 )
 target_include_directories(trusmesh PRIVATE ${CLI11_INCLUDE_DIR})

@@ -6,7 +6,7 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOGeometry IOPLY
 # was built with, and ITKHDF5 does find_package(HDF5 COMPONENTS CXX C), which
 # needs the C language enabled. Targets carry their include directories.
 enable_language(C)
-find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIOMeta ITKIONRRD
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIOMeta ITKIONRRD ITKIOGDCM ITKGDCM
              ITKSmoothing ITKImageGrid ITKImageFunction ITKTransform)
 add_library(trusmesh_itk INTERFACE)  # also for tests that write images
 target_include_directories(trusmesh_itk INTERFACE ${ITK_INCLUDE_DIRS})
@@ -17,6 +17,7 @@ target_compile_definitions(trusmesh_itk INTERFACE ITK_USE_SYSTEM_EIGEN)
 target_link_libraries(trusmesh_itk INTERFACE Eigen3::Eigen)
 add_library(trusmesh_io
   atomic_file.cpp
+  dicom_series.cpp
   image_io.cpp
   label_surface.cpp
   iso_surface.cpp

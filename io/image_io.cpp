@@ -10,6 +10,8 @@
 // uncompressed MetaImage is read in slabs with progress and cancellation.
 #include "io/image_io.h"
 
+#include "io/dicom_series.h"
+
 #include <itkImage.h>
 #include <itkImageFileWriter.h>
 #include <itkImageIOBase.h>
@@ -227,6 +229,23 @@ DataLayout meta_layout(const std::string& path) {
     if (k == "compresseddata") d.compressed = lower(value) == "true";
     if (k == "compresseddatasize") d.compressed_size = std::strtoull(value.c_str(), nullptr, 10);
     if (k == "headersize") header_size = std::strtol(value.c_str(), nullptr, 10);
+    // MetaIO reads "nan" or "1,5" in these fields as the end of the header
+    // and then complains "DimSize required and not defined."; say what is
+    // wrong instead.
+    if (k == "elementspacing" || k == "offset" || k == "origin" || k == "position" || k == "transformmatrix" ||
+        k == "rotation" || k == "orientation" || k == "dimsize" || k == "elementsize" || k == "centerofrotation") {
+      std::istringstream numbers(value);
+      bool ok = true;
+      int count = 0;
+      for (std::string token; numbers >> token; ++count) {
+        char* end = nullptr;
+        const double v = std::strtod(token.c_str(), &end);
+        ok = ok && end == token.c_str() + token.size() && std::isfinite(v);
+      }
+      if (!ok || count == 0)
+        throw FileError(path, "invalid MetaImage header: " + key + " = '" + value.substr(0, 60) +
+                                  "' is not a list of finite numbers");
+    }
     // A PLUS sequence metafile: one Seq_FrameNNNN_* group of fields per
     // tracked 2D frame (its "Kinds = domain domain list" is also written
     // for reconstructed volumes, so it says nothing by itself).
@@ -278,6 +297,12 @@ DataLayout nrrd_layout(const std::string& path) {
     if (key == "data file" || key == "datafile") datafile = value;
     if ((key == "byte skip" || key == "byteskip" || key == "line skip" || key == "lineskip") && value != "0") skips = true;
     if (key == "kinds" && lower(value).find("list") != std::string::npos) d.list_kinds = "kinds: " + value;
+    if (key == "sizes") {  // teem reads "-5" as a huge unsigned size and then says "size is zero!"
+      std::istringstream sizes(value);
+      for (std::string token; sizes >> token;)
+        if (token.find_first_not_of("0123456789") != std::string::npos || std::strtoull(token.c_str(), nullptr, 10) == 0)
+          throw FileError(path, "invalid NRRD header: sizes: '" + value.substr(0, 60) + "': sizes must be positive integers");
+    }
     if (pos > (16u << 20)) return d;
   }
   if (!datafile.empty()) {
@@ -446,6 +471,27 @@ double physical_memory_bytes() {
   return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
+}  // namespace
+
+/// Contours are refused beyond +-1e5 mm (io/json_util.h): a volume reaching
+/// further is almost always in the wrong units (metres vs micrometres) or
+/// has a damaged header.
+void check_extent(const std::string& path, const VoxelGrid& grid) {
+  double far = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d ijk((c & 1) ? grid.size[0] - 1 : 0, (c & 2) ? grid.size[1] - 1 : 0, (c & 4) ? grid.size[2] - 1 : 0);
+    far = std::max(far, (grid.origin + grid.direction * grid.spacing.cwiseProduct(ijk)).cwiseAbs().maxCoeff());
+  }
+  if (!(far <= 1e5)) {
+    char mm[64];
+    std::snprintf(mm, sizeof mm, "%.6g", far);
+    throw FileError(path, std::string("absurd geometry: the volume reaches ") + mm +
+                              " mm from the world origin (beyond +-1e5 mm; wrong units or a damaged header?)");
+  }
+}
+
+namespace {
+
 /// Reports progress; throws FileError(path, "cancelled") if the callback says so.
 struct Reporter {
   const std::string& path;
@@ -462,11 +508,26 @@ Volume read_image(const std::string& path, const Progress& progress) {
   if (path.empty()) throw FileError("(empty path)", "no image file name given");
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
+  if (is_dicom_path(path)) {  // a folder, or "DIR#SERIES_UID": a DICOM series
+    const auto [dir, uid] = split_series_path(path);
+    return read_dicom_series(dir, uid, progress);
+  }
   if (!fs::exists(st)) throw FileError(path, "no such file");
   if (fs::is_directory(st)) throw FileError(path, "is a folder, not an image file");
   const std::string ext = extension_of(path);
   const std::optional<Format> format = format_of(ext);
-  if (!format) throw FileError(path, unsupported(ext, kReadFormats));
+  if (!format) {
+    // One DICOM file (by name, or by the "DICM" mark at byte 128): a series is read from its folder.
+    char mark[4] = {};
+    std::ifstream probe(path, std::ios::binary);
+    const bool dicm = probe.seekg(128) && probe.read(mark, 4) && std::memcmp(mark, "DICM", 4) == 0;
+    if (dicm || ext == ".dcm" || ext == ".ima" || ext == ".dicom") {
+      const std::string folder = fs::path(path).parent_path().empty() ? "." : fs::path(path).parent_path().string();
+      throw FileError(path, "a single DICOM file; a DICOM series is read from its folder (trusmesh info " + folder +
+                                " lists the series there)");
+    }
+    throw FileError(path, unsupported(ext, kReadFormats));
+  }
   if (file_size_or_zero(path) == 0) throw FileError(path, "empty file");
   {
     std::ifstream probe(path, std::ios::binary);
@@ -587,6 +648,7 @@ Volume read_image(const std::string& path, const Progress& progress) {
   const double col_scale = grid.direction.colwise().norm().prod();
   if (!(std::abs(det) > 1e-6 * std::max(col_scale, 1e-300)) || col_scale == 0)
     throw FileError(path, "the direction matrix is singular (determinant " + std::to_string(det) + ")");
+  check_extent(path, grid);
   const double ortho = (grid.direction.transpose() * grid.direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (ortho > 1e-4) notes.push_back("the direction matrix is not orthonormal (deviation " + std::to_string(ortho) + ")");
 
@@ -642,8 +704,9 @@ Volume read_image(const std::string& path, const Progress& progress) {
     notes.push_back("an axis is a list, not space (" + layout.list_kinds + "); read as a 3D volume");
   report(0.05);
 
-  // 4. The pixels: straight into the Volume for float scalars, else into one
-  // native buffer; an uncompressed MetaImage in slabs of whole slices.
+  // 4. The pixels: straight into the Volume for float scalars, else through a
+  // native buffer (one slab's when streamed); an uncompressed MetaImage in
+  // slabs of whole slices.
   Volume vol;
   vol.grid = grid;
   vol.file_type = *type;
@@ -654,16 +717,8 @@ Volume read_image(const std::string& path, const Progress& progress) {
     throw FileError(path, "not enough memory for " + describe(n3, n_comp, component_name(ctype)));
   }
   const bool direct = *type == PixelType::Float32 && n_comp == 1;
-  std::vector<char> raw;
-  if (!direct) {
-    try {
-      raw.resize(static_cast<size_t>(native_bytes));
-    } catch (const std::bad_alloc&) {
-      throw FileError(path, "not enough memory for " + describe(n3, n_comp, component_name(ctype)));
-    }
-  }
-  char* buffer = direct ? reinterpret_cast<char*>(vol.data.data()) : raw.data();
   const size_t slice_bytes = static_cast<size_t>(n3[0] * n3[1]) * static_cast<size_t>(n_comp) * comp_size;
+  const size_t slice_voxels = static_cast<size_t>(n3[0] * n3[1]);
   const int nz = static_cast<int>(n3[2]);
   bool streamed = false;
   try {
@@ -671,10 +726,23 @@ Volume read_image(const std::string& path, const Progress& progress) {
   } catch (const itk::ExceptionObject&) {
     streamed = false;
   }
-  const double read_end = direct ? 0.95 : 0.8;
+  const int slabs = streamed ? std::clamp(static_cast<int>(native_bytes / (16.0 * (1 << 20))), std::min(nz, 8), nz) : 1;
+  // A streamed non-float file is converted slab by slab through one slab's
+  // native buffer, so a read needs the float volume plus ~16 MB (a 200 MB
+  // uint16 volume: 400 MB + 16 MB, docs/performance.md); otherwise the whole
+  // native buffer (ITK reads compressed files in one go).
+  const bool slab_convert = streamed && !direct;
+  const size_t max_slab = static_cast<size_t>((nz + slabs - 1) / slabs) + 1;
+  std::vector<char> raw;
+  if (!direct) {
+    try {
+      raw.resize(slab_convert ? std::min(static_cast<size_t>(nz), max_slab) * slice_bytes : static_cast<size_t>(native_bytes));
+    } catch (const std::bad_alloc&) {
+      throw FileError(path, "not enough memory for " + describe(n3, n_comp, component_name(ctype)));
+    }
+  }
+  const double read_end = direct || slab_convert ? 0.99 : 0.8;
   try {
-    const int slabs =
-        streamed ? std::clamp(static_cast<int>(native_bytes / (16.0 * (1 << 20))), std::min(nz, 8), nz) : 1;
     int k0 = 0;
     for (int s = 0; s < slabs; ++s) {
       const int k1 = static_cast<int>((static_cast<long>(s) + 1) * nz / slabs);
@@ -688,7 +756,15 @@ Volume read_image(const std::string& path, const Progress& progress) {
         region.SetSize(2, static_cast<itk::SizeValueType>(k1 - k0));
       }
       io->SetIORegion(region);
-      io->Read(buffer + static_cast<size_t>(k0) * slice_bytes);
+      if (direct) {
+        io->Read(reinterpret_cast<char*>(vol.data.data()) + static_cast<size_t>(k0) * slice_bytes);
+      } else if (slab_convert) {
+        io->Read(raw.data());
+        convert_range(*type, raw.data(), vol.data.data() + static_cast<size_t>(k0) * slice_voxels, 0,
+                      static_cast<size_t>(k1 - k0) * slice_voxels, n_comp);
+      } else {
+        io->Read(raw.data());
+      }
       k0 = k1;
       report(0.05 + (read_end - 0.05) * (s + 1) / slabs);
     }
@@ -699,14 +775,14 @@ Volume read_image(const std::string& path, const Progress& progress) {
   }
 
   // 5. Conversion to float (luminance for colour), in chunks for progress.
-  if (!direct) {
+  if (!direct && !slab_convert) {
     const size_t total = static_cast<size_t>(voxels), chunk = size_t(1) << 22;
     for (size_t b = 0; b < total; b += chunk) {
       convert_range(*type, raw.data(), vol.data.data(), b, std::min(total, b + chunk), n_comp);
       report(read_end + (0.99 - read_end) * static_cast<double>(std::min(total, b + chunk)) / total);
     }
-    std::vector<char>().swap(raw);
   }
+  std::vector<char>().swap(raw);
   if (n_comp >= 3) {
     const bool rgb = ptype == itk::IOPixelEnum::RGB || ptype == itk::IOPixelEnum::RGBA;
     std::string what = rgb ? (n_comp == 3 ? "RGB" : "RGBA") : std::to_string(n_comp) + "-component vectors (read as RGB" + (n_comp == 4 ? "A" : "") + ")";

@@ -660,6 +660,33 @@ void blank(std::string& data, size_t from, size_t to) {
   std::fill(data.begin() + static_cast<std::ptrdiff_t>(from), data.begin() + static_cast<std::ptrdiff_t>(to), ' ');
 }
 
+// The first `bytes` bytes of base64 text (no whitespace in it), or fewer if
+// the text ends (or pads, or stops being base64) before.
+std::vector<unsigned char> base64_prefix(const std::string& text, size_t bytes) {
+  const auto digit = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::vector<unsigned char> out;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (size_t i = 0; i < text.size() && out.size() < bytes; ++i) {
+    const int d = digit(text[i]);
+    if (d < 0) break;
+    acc = (acc << 6) | static_cast<std::uint32_t>(d);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
 // vtkXMLPolyDataReader (VTK 9.1) trusts a file: a damaged size field makes
 // it allocate whatever it says, an unknown array type or a string array
 // whose content does not match its tuple count makes it dereference null.
@@ -702,6 +729,59 @@ std::string checked_vtp_bytes(const std::string& path) {
     if (static_cast<double>(n) > capacity)
       throw bad(std::string(xml.substr(p + 1, eq - p - 1)) + "=" + std::string(value) + " cannot fit in " +
                 std::to_string(data.size()) + " bytes");
+  }
+  // VTK 9.1 leaks an array iterator (vtkXMLReader::ReadArrayValues) for an
+  // array it cannot decode, and an unknown "format" is the simplest such
+  // array (found by tests/fuzz/fuzz_mesh.cpp): refuse it here.
+  for (const char* element : {"<DataArray", "<Array"}) {
+    for (size_t p = xml.find(element); p != std::string_view::npos; p = xml.find(element, p + 1)) {
+      const std::string_view tag = xml.substr(p, xml.find('>', p) - p);
+      const std::string format = xml_attribute(tag, "format");
+      const std::string name = xml_attribute(tag, "Name").substr(0, 40);
+      if (format != "ascii" && format != "binary" && format != "appended")
+        throw bad((name.empty() ? std::string("an array") : "array '" + name + "'") +
+                  (format.empty() ? " has no format" : " has format '" + format.substr(0, 40) + "'") +
+                  " (expected ascii, binary or appended)");
+      if (format != "binary" || xml_attribute(tag, "type") == "String" || tag.empty() || tag.back() == '/') continue;
+      // Inline base64: VTK allocates what the decoded block header says
+      // (found by the fuzzer: a 3 GB block size in a 600-byte file).
+      const size_t body = p + tag.size() + 1;
+      const size_t close = xml.find('<', body);
+      if (close == std::string_view::npos) throw bad("unterminated array '" + name + "'");
+      std::string digits;
+      for (char c : xml.substr(body, close - body))
+        if (!std::isspace(static_cast<unsigned char>(c))) digits += c;
+      const auto header_word = [&](size_t words, size_t i) {  // word i of a header of `words` words
+        const std::vector<unsigned char> h = base64_prefix(digits, words * header_size);
+        if (h.size() < words * header_size) throw bad("array '" + name + "' is truncated (its header is incomplete)");
+        std::uint64_t v = 0;
+        for (size_t b = 0; b < header_size; ++b)
+          v |= static_cast<std::uint64_t>(h[i * header_size + b]) << (8 * (big_endian ? header_size - 1 - b : b));
+        return v;
+      };
+      const double decoded = static_cast<double>(digits.size()) * 3.0 / 4.0;  // bytes, at most
+      if (!compressed) {
+        if (static_cast<double>(header_word(1, 0)) > decoded)
+          throw bad("array '" + name + "' claims more data than it holds (truncated?)");
+        continue;
+      }
+      // [#blocks, block size, last block size, compressed sizes...], base64 of its own.
+      const std::uint64_t blocks = header_word(3, 0);
+      if (static_cast<double>(blocks) * static_cast<double>(header_size) > decoded)
+        throw bad("array '" + name + "' has an impossible block count");
+      const double unpacked = std::max(static_cast<double>(header_word(3, 1)), static_cast<double>(header_word(3, 2)));
+      if (unpacked > 1100.0 * decoded + 1e6) throw bad("array '" + name + "' claims an impossible uncompressed size");
+      const std::vector<unsigned char> h = base64_prefix(digits, static_cast<size_t>(3 + blocks) * header_size);
+      if (h.size() < (3 + blocks) * header_size) throw bad("array '" + name + "' is truncated (its header is incomplete)");
+      double packed = 0;
+      for (std::uint64_t b = 0; b < blocks; ++b) {
+        std::uint64_t v = 0;
+        for (size_t k = 0; k < header_size; ++k)
+          v |= static_cast<std::uint64_t>(h[(3 + b) * header_size + k]) << (8 * (big_endian ? header_size - 1 - k : k));
+        packed += static_cast<double>(v);
+      }
+      if (packed > decoded) throw bad("array '" + name + "' runs past its end (truncated?)");
+    }
   }
   if (appended == std::string::npos) return blank_string_arrays(path, std::move(data), appended);
   const size_t tag_end = data.find('>', appended);

@@ -14,9 +14,24 @@ PACKAGES=(
   libvtk9-qt-dev qtbase5-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # `trusmesh study` draws study.png with gnuplot (pngcairo)
+  gnuplot-nox
   # GUI tests: a real X server with Mesa's software OpenGL
   xvfb xauth libgl1-mesa-dri
 )
+# `deps.sh checks`: also what scripts/fuzz.sh and scripts/sanitize.sh need:
+# Clang and its runtimes for the fuzzers (libFuzzer, ASan, UBSan:
+# libclang-rt-14-dev is only a Recommends of clang, and apt runs with
+# --no-install-recommends here), and llvm-symbolizer (package llvm) for
+# readable reports. The sanitizer build uses GCC, whose runtimes (libasan8,
+# libubsan1) come with g++.
+CHECK_PACKAGES=(clang libclang-rt-14-dev llvm)
+for list in "$@"; do
+  case "$list" in
+    checks) PACKAGES+=("${CHECK_PACKAGES[@]}") ;;
+    *) echo "error: deps.sh: unknown package list '$list' (known: checks)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do

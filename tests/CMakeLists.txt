@@ -33,6 +33,8 @@ trusmesh_test(session_json_test SOURCES session_json_test.cpp LIBS trusmesh_io n
 trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io)
 trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 trusmesh_test(image_io_test SOURCES image_io_test.cpp LIBS trusmesh_io trusmesh_core)
+trusmesh_test(dicom_series_test SOURCES dicom_series_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
+add_dependencies(dicom_series_test trusmesh)  # runs `trusmesh info DIR`
 trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 trusmesh_test(synthetic_data_test SOURCES synthetic_data_test.cpp LIBS trusmesh_io trusmesh_core)
 # --- app / command line ----------------------------------------------------
@@ -40,6 +42,33 @@ trusmesh_test(cli_test SOURCES cli_test.cpp LIBS trusmesh_io nlohmann_json::nloh
 add_dependencies(cli_test trusmesh)  # runs the binary
 trusmesh_test(phantom_cli_test SOURCES phantom_cli_test.cpp LIBS trusmesh_io LABELS cli)
 add_dependencies(phantom_cli_test trusmesh)  # runs `trusmesh phantom`
+# issue 3: info / sample / eval / study / the committed phantom (tests/cli_run.h runs the binary)
+trusmesh_test(info_cli_test SOURCES info_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(info_cli_test trusmesh)
+find_package(ZLIB REQUIRED)  # bad_input_test gzips a cut .nii.gz
+trusmesh_test(bad_input_test SOURCES bad_input_test.cpp LIBS trusmesh_io trusmesh_core ZLIB::ZLIB LABELS cli)
+add_dependencies(bad_input_test trusmesh)  # every case runs the binary
+trusmesh_test(session_image_test SOURCES session_image_test.cpp LIBS trusmesh_io trusmesh_core LABELS cli)
+add_dependencies(session_image_test trusmesh)  # `fit` with a moved or changed image
+trusmesh_test(sample_cli_test SOURCES sample_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(sample_cli_test trusmesh)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersModeling)  # vtkHausdorffDistancePointSetFilter
+trusmesh_test(eval_cli_test SOURCES eval_cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json ${VTK_LIBRARIES} LABELS cli)
+add_dependencies(eval_cli_test trusmesh)
+trusmesh_test(study_cli_test SOURCES study_cli_test.cpp LIBS trusmesh_io LABELS cli)
+add_dependencies(study_cli_test trusmesh)
+trusmesh_test(phantom_data_test SOURCES phantom_data_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(phantom_data_test trusmesh)
+
+# --- issue 6: saves that survive a SIGKILL; 3D Slicer interoperability ------
+add_executable(atomic_writer_helper atomic_writer_helper.cpp)  # a writer the test kills mid-save
+target_link_libraries(atomic_writer_helper PRIVATE trusmesh_io)
+trusmesh_test(atomic_save_test SOURCES atomic_save_test.cpp LIBS trusmesh_io LABELS cli)
+target_compile_definitions(atomic_save_test PRIVATE TRUSMESH_ATOMIC_WRITER="$<TARGET_FILE:atomic_writer_helper>")
+add_dependencies(atomic_save_test atomic_writer_helper trusmesh)
+trusmesh_test(slicer_interop_test SOURCES slicer_interop_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
+trusmesh_test(fuzz_findings_test SOURCES fuzz_findings_test.cpp LIBS trusmesh_io)  # tests/fuzz/corpus/*/finding-*
+add_dependencies(slicer_interop_test trusmesh)
 
 # --- studio (app/studio) ----------------------------------------------------
 # The reslicer test is VTK only (headless); the GUI tests (label gui) need an
@@ -50,6 +79,17 @@ if(TARGET trusmesh_studio)
   trusmesh_test(studio_gui_test SOURCES studio_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test LABELS gui)
   target_compile_definitions(studio_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
   add_dependencies(studio_gui_test trusmesh-studio)  # one test runs the binary (--screenshot)
+  # The window around the views: 3D rotation and marker, status bar, File menu, loading, crossings.
+  trusmesh_test(studio_view_gui_test SOURCES studio_view_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test LABELS gui)
+  # The live fit (app/studio/live_fit.h): runs `trusmesh fit` and `trusmesh-studio --benchmark-fit`.
+  trusmesh_test(studio_fit_gui_test SOURCES studio_fit_gui_test.cpp LIBS trusmesh_studio trusmesh_io nlohmann_json::nlohmann_json Qt5::Test LABELS gui)
+  target_compile_definitions(studio_fit_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
+  add_dependencies(studio_fit_gui_test trusmesh-studio trusmesh)
+  # Exports, Slicer markups, recovery after a SIGKILL (runs trusmesh-studio and trusmesh check/fit).
+  trusmesh_test(studio_export_gui_test SOURCES studio_export_gui_test.cpp
+    LIBS trusmesh_studio trusmesh_io trusmesh_core nlohmann_json::nlohmann_json Qt5::Test LABELS gui)
+  target_compile_definitions(studio_export_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
+  add_dependencies(studio_export_gui_test trusmesh-studio trusmesh)
 endif()
 
 # --- layering: a grep, so that a Qt include outside app/ fails the suite ----

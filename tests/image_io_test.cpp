@@ -557,10 +557,12 @@ TEST_F(ImageIo, BadGeometryIsRefused) {
   EXPECT_NE(with("s0.mha", mha_header(s, "MET_USHORT")).find("spacing along axis 1 is zero"), std::string::npos);
   s.spacing(1) = -0.5;
   EXPECT_NE(with("sneg.mha", mha_header(s, "MET_USHORT")).find("spacing along axis 1 is negative"), std::string::npos);
-  // MetaIO does not parse "inf" or "nan": a header error, with MetaIO's words.
+  // MetaIO does not parse "inf" or "nan" (and then says "DimSize required
+  // and not defined."): the field is named before MetaIO reads the header.
   s.spacing(1) = std::numeric_limits<double>::infinity();
   const std::string sinf = with("sinf.mha", mha_header(s, "MET_USHORT"));
-  EXPECT_NE(sinf.find("cannot read the MetaImage header"), std::string::npos) << sinf;
+  EXPECT_NE(sinf.find("invalid MetaImage header: ElementSpacing = "), std::string::npos) << sinf;
+  EXPECT_NE(sinf.find("is not a list of finite numbers"), std::string::npos) << sinf;
   std::printf("inf spacing (MetaImage): %s\n", sinf.c_str());
   // NIfTI stores binary floats: patch a written header.
   Volume nv = test_volume(PixelType::UInt8, g);
@@ -634,6 +636,18 @@ TEST_F(ImageIo, ProgressAndCancellation) {
   });
   EXPECT_GE(steps.size(), 10u);
   for (size_t n = 0; n < data.size(); ++n) ASSERT_EQ(r.data[n], data[n]) << n;
+  // Cancelled in the middle of the slabs (each converted as it is read):
+  // the read throws, and the next read is whole.
+  for (size_t stop = 1; stop < steps.size(); ++stop) {
+    size_t calls = 0;
+    try {
+      read_image(path("u.mha"), [&](double) { return ++calls <= stop; });
+      ADD_FAILURE() << "not cancelled at step " << stop;
+    } catch (const FileError& e) {
+      EXPECT_EQ(std::string(e.what()), path("u.mha") + ": cancelled");
+    }
+  }
+  EXPECT_EQ(read_image(path("u.mha")).data, r.data);
 }
 
 // --- writing ---------------------------------------------------------------------

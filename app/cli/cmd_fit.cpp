@@ -17,6 +17,7 @@
 #include "io/atomic_file.h"
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
+#include "io/session_image.h"
 #include "io/session_json.h"
 #include "vspring/deform.h"
 #include "vspring/errors.h"
@@ -92,7 +93,10 @@ int run_fit(const FitArgs& a) {
   io::mesh_format_for(a.output);  // an unsupported extension fails before the fit
   io::check_writable(a.output);   // so does an output (or report) in a missing folder:
   if (!a.report.empty()) io::check_writable(a.report);  // nothing is replaced unless both can be written
-  const Session session = io::read_contours(a.session);  // a session, or Slicer markups
+  // A session, or Slicer markups; a moved or changed image is only a
+  // warning (the fit needs the contours, not the image).
+  const io::LoadedSession loaded = io::load_session(a.session);
+  const Session& session = loaded.session;
   vspring::FitOptions options = session.fit;
   if (a.resolution_opt->count()) options.resolution = a.resolution;
   if (a.levels_opt->count()) options.levels = a.levels;
@@ -109,6 +113,7 @@ int run_fit(const FitArgs& a) {
   if (!a.report.empty())
     io::write_text_atomically(a.report, report_json(a, session, options, result, check).dump(2) + "\n");
 
+  if (!loaded.image.message.empty()) std::cerr << "warning: " << a.session << ": " << loaded.image.message << "\n";
   for (const std::string& w : result.report.warnings) std::cerr << "warning: " << w << "\n";
   std::cout << summary(session, result, check) << std::endl;
   return check.ok() ? kExitOk : kExitFailed;

@@ -20,6 +20,35 @@ namespace trusmesh::cli {
 std::string version() { return TRUSMESH_VERSION; }
 }  // namespace trusmesh::cli
 
+namespace {
+/// An error message as one printable line: control characters (a newline
+/// in ITK's or VTK's words) and bytes that are not UTF-8 (a parser quoting
+/// a random byte of the file) become \xNN.
+std::string one_line(const std::string& s) {
+  std::string out;
+  const auto hex = [&](unsigned char c) {
+    static const char* d = "0123456789ABCDEF";
+    out += "\\x";
+    out += d[c >> 4];
+    out += d[c & 15];
+  };
+  for (size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const size_t n = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+    bool ok = n > 0 && i + n <= s.size() && (n > 1 || (c >= 0x20 && c != 0x7f));
+    for (size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 2;
+    if (ok) {
+      out.append(s, i, n);
+      i += n;
+    } else {
+      hex(c);
+      ++i;
+    }
+  }
+  return out;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace trusmesh::cli;
   CLI::App app{"trusmesh: watertight surfaces from 3D contour polylines (V-Spring). World LPS, mm.", "trusmesh"};
@@ -30,7 +59,7 @@ int main(int argc, char** argv) {
   });
   const std::vector<Command> commands = {add_fit_command(app), add_check_command(app), add_demo_command(app),
                                          add_sample_command(app), add_eval_command(app), add_study_command(app),
-                                         add_convert_command(app), add_phantom_command(app)};
+                                         add_convert_command(app), add_phantom_command(app), add_info_command(app)};
 
   try {
     app.parse(argc, argv);
@@ -44,13 +73,13 @@ int main(int argc, char** argv) {
     try {
       return c.run();
     } catch (const trusmesh::io::FileError& e) {
-      std::cerr << "error: " << e.what() << std::endl;
+      std::cerr << "error: " << one_line(e.what()) << std::endl;
       return kExitBadInput;
     } catch (const vspring::InputError& e) {  // commands name the file; this is a fallback
-      std::cerr << "error: " << e.what() << std::endl;
+      std::cerr << "error: " << one_line(e.what()) << std::endl;
       return kExitBadInput;
     } catch (const std::exception& e) {
-      std::cerr << "error: internal error: " << e.what() << std::endl;
+      std::cerr << "error: internal error: " << one_line(e.what()) << std::endl;
       return kExitInternal;
     }
   }

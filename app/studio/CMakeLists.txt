@@ -19,7 +19,14 @@ add_library(trusmesh_studio STATIC
   benchmark.cpp
   contour_panel.cpp
   document.cpp
+  fit_benchmark.cpp
+  fit_overlays.cpp
+  fit_panel.cpp
+  fit_worker.cpp
+  live_fit.cpp
+  export_actions.cpp
   main_window.cpp
+  recovery.cpp
   session_model.cpp
   slice_coordinator.cpp
   slice_view_widget.cpp

@@ -22,7 +22,7 @@ namespace trusmesh::studio {
 
 namespace {
 constexpr int kSteps = 1000;
-enum Column { kShow, kId, kType, kLength, kPoints, kPlane, kColumns };
+enum Column { kShow, kId, kType, kLength, kPlane, kPoints, kColumns };  // the plane before the points: seen in a narrow panel
 }  // namespace
 
 ContourPanel::ContourPanel(SliceCoordinator* coordinator, SessionModel* model, QWidget* parent)
@@ -32,7 +32,7 @@ ContourPanel::ContourPanel(SliceCoordinator* coordinator, SessionModel* model, Q
   auto* contours = new QGroupBox(tr("Contours"), this);
   auto* cl = new QVBoxLayout(contours);
   table_ = new QTableWidget(0, kColumns, contours);
-  table_->setHorizontalHeaderLabels({tr("Show"), tr("Id"), tr("Type"), tr("Length (mm)"), tr("Points"), tr("Plane")});
+  table_->setHorizontalHeaderLabels({tr("Show"), tr("Id"), tr("Type"), tr("Length (mm)"), tr("Plane"), tr("Points")});
   table_->setSelectionBehavior(QAbstractItemView::SelectRows);
   table_->setSelectionMode(QAbstractItemView::SingleSelection);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
@@ -147,7 +147,11 @@ void ContourPanel::rebuild() {
     auto* pts = new QTableWidgetItem(QString::number(static_cast<qulonglong>(row.points)));
     pts->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
     table_->setItem(r, kPoints, pts);
-    table_->setItem(r, kPlane, new QTableWidgetItem(QString::fromStdString(row.plane)));
+    // The kind ("axial", "oblique") in the cell; origin and normal in its tooltip.
+    const QString plane = QString::fromStdString(row.plane);
+    auto* plane_item = new QTableWidgetItem(plane.section(' ', 0, 0, QString::SectionSkipEmpty));
+    plane_item->setToolTip(plane);
+    table_->setItem(r, kPlane, plane_item);
   }
   rebuilding_ = false;
   syncSelection();

@@ -1,7 +1,12 @@
 // trusmesh-studio [IMAGE | SESSION.json] [--session SESSION.json] [--screenshot FILE.png]
-//                 [--benchmark-reslice N] [--size WxH]
+//                 [--benchmark-reslice N] [--benchmark-fit N] [--size WxH]
+//                 [--import-markups FILE.mrk.json] [--recovery ask|restore|discard]
 #include "app/studio/benchmark.h"
+#include "app/studio/fit_benchmark.h"
+#include "app/studio/live_fit.h"
 #include "app/studio/main_window.h"
+#include "app/studio/export_actions.h"
+#include "app/studio/recovery.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -11,6 +16,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <memory>
 
 using trusmesh::studio::MainWindow;
 
@@ -33,6 +39,19 @@ int main(int argc, char** argv) {
   QCommandLineOption bench_opt("benchmark-reslice", "tilt the plane through N oblique positions, print timings, exit", "N");
   QCommandLineOption size_opt("size", "window size (default 1600x1000)", "WxH", "1600x1000");
   cli.addOptions({session_opt, shot_opt, bench_opt, size_opt});
+  QCommandLineOption import_opt("import-markups",
+                                "once the image is open, import this 3D Slicer markups file's curves as contours "
+                                "(what File > Import Markups does)",
+                                "FILE.mrk.json");
+  QCommandLineOption recovery_opt("recovery",
+                                  "a recovery copy of unsaved changes left by a crash: ask (default), restore, discard",
+                                  "MODE", "ask");
+  cli.addOptions({import_opt, recovery_opt});
+  QCommandLineOption bench_fit_opt("benchmark-fit",
+                                   "N times: delete a contour of the open session and add it back as a stroke end does; "
+                                   "print the times to the warm preview and the cold fit on screen, exit",
+                                   "N");
+  cli.addOption(bench_fit_opt);
   cli.process(app);
 
   const QStringList args = cli.positionalArguments();
@@ -64,10 +83,38 @@ int main(int argc, char** argv) {
     }
   }
   const QString shot = cli.value(shot_opt);
-  const bool batch = !shot.isEmpty() || bench > 0;
+  int bench_fit = 0;
+  if (cli.isSet(bench_fit_opt)) {
+    bool ok = false;
+    bench_fit = cli.value(bench_fit_opt).toInt(&ok);
+    if (!ok || bench_fit < 1) {
+      std::fprintf(stderr, "error: --benchmark-fit: expected a positive number, got '%s'\n",
+                   cli.value(bench_fit_opt).toLocal8Bit().constData());
+      return 2;
+    }
+  }
+  const bool batch = !shot.isEmpty() || bench > 0 || bench_fit > 0;
 
   MainWindow window;
   window.setBatchMode(batch);
+  {
+    const QString mode = cli.value(recovery_opt);
+    using Answer = trusmesh::studio::Recovery::Answer;
+    if (mode != "ask" && mode != "restore" && mode != "discard") {
+      std::fprintf(stderr, "error: --recovery: expected ask, restore or discard, got '%s'\n", mode.toLocal8Bit().constData());
+      return 2;
+    }
+    window.recovery()->setAnswer(mode == "restore" ? Answer::Restore : mode == "discard" ? Answer::Discard : Answer::Ask);
+  }
+  if (cli.isSet(import_opt)) {  // the same code path as the menu action, after the first load
+    const QString markups = cli.value(import_opt);
+    auto done = std::make_shared<bool>(false);
+    QObject::connect(&window, &MainWindow::loaded, &window, [&window, markups, done, batch](bool ok) {
+      if (*done || window.isLoading() || !ok) return;
+      *done = true;
+      if (!window.exportActions()->importMarkups(markups) && batch) QApplication::exit(2);
+    });
+  }
   window.resize(w, h);
   window.show();
 
@@ -92,6 +139,15 @@ int main(int argc, char** argv) {
           std::cout << trusmesh::studio::format_benchmark(r) << std::flush;
           if (!shot.isEmpty()) window.resize(w, h);
         }
+        if (bench_fit > 0) {
+          const auto r = trusmesh::studio::run_fit_benchmark(window, bench_fit);
+          std::cout << trusmesh::studio::format_fit_benchmark(r) << std::flush;
+          if (!r.error.empty()) {
+            QApplication::exit(2);
+            return;
+          }
+        }
+        if (!shot.isEmpty()) window.liveFit()->waitForFit(60000);  // the fitted surface in the picture
         if (!shot.isEmpty()) {
           for (int i = 0; i < 10; ++i) QApplication::processEvents();
           const QImage img = window.grabWindow();

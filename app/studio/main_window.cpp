@@ -1,5 +1,8 @@
 #include "app/studio/main_window.h"
 
+#include "app/studio/export_actions.h"
+#include "app/studio/recovery.h"
+#include "app/studio/live_fit.h"
 #include "core/contour_list.h"
 #include "io/session_json.h"
 
@@ -17,6 +20,7 @@
 #include <QPainter>
 #include <QPointer>
 #include <QProgressBar>
+#include <QScrollArea>
 #include <QSettings>
 #include <QSplitter>
 #include <QStatusBar>
@@ -57,9 +61,26 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   addDockWidget(Qt::RightDockWidgetArea, dock);
   resizeDocks({dock}, {340}, Qt::Horizontal);
 
+  // The live fit and its panel, docked below the contour panel.
+  live_fit_ = new LiveFit(&coord_, &model_, slice_, volume_, this);
+  {
+    auto* scroll = new QScrollArea(this);
+    scroll->setWidget(live_fit_->panel());
+    scroll->setWidgetResizable(true);
+    scroll->setFrameShape(QFrame::NoFrame);
+    auto* fit_dock = new QDockWidget(tr("Fit"), this);
+    fit_dock->setObjectName("fitDock");
+    fit_dock->setWidget(scroll);
+    fit_dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
+    splitDockWidget(dock, fit_dock, Qt::Vertical);
+  }
+  connect(live_fit_, &LiveFit::message, this, [this](const QString& m) { statusBar()->showMessage(m, 5000); });
+
   buildActions();
   buildMenus();
   buildStatusBar();
+  export_actions_ = new ExportActions(this);  // adds its actions to the File menu
+  recovery_ = new Recovery(this);
 
   watcher_ = new QFutureWatcher<LoadedImage>(this);
   connect(watcher_, &QFutureWatcher<LoadedImage>::finished, this, [this] {
@@ -176,8 +197,8 @@ void MainWindow::buildActions() {
     modes->addAction(a);
     return a;
   };
-  mode("navigate", tr("&Navigate"), Qt::Key_N, StudioTool::Navigate,
-       tr("Navigate (N): drag tilts, Shift+drag slides, wheel moves, right-drag zooms, middle-drag pans"))
+  mode("navigate", tr("&Navigate"), Qt::Key_V, StudioTool::Navigate,
+       tr("Navigate (V): drag tilts, Shift+drag slides, wheel moves, right-drag zooms, middle-drag pans"))
       ->setChecked(true);
   mode("draw", tr("&Draw"), Qt::Key_D, StudioTool::Draw,
        tr("Draw (D): drag = freehand stroke, clicks = polyline, Enter / double-click finishes, Shift+Enter closes"));
@@ -189,6 +210,8 @@ void MainWindow::buildActions() {
   makeAction("sagittal", tr("&Sagittal"), QKeySequence(Qt::Key_S), [this] { snap(Orientation::Sagittal); });
   makeAction("coronal", tr("&Coronal"), QKeySequence(Qt::Key_C), [this] { snap(Orientation::Coronal); });
   makeAction("reset", tr("&Reset View"), QKeySequence(Qt::Key_R), [this] { resetView(); });
+  makeAction("nextPlane", tr("&Next Plane"), QKeySequence(Qt::Key_N), [this] { live_fit_->goToNextPlane(); })
+      ->setToolTip(tr("Next plane (N): the slice through the least-supported part of the fitted surface, crossing it"));
   makeAction("autoWL", tr("A&uto Window/Level"), QKeySequence(Qt::CTRL | Qt::Key_J),
              [this] { coord_.setWindowLevel(slice_->autoWindowLevel()); });
   makeAction("resetWL", tr("Reset Window/&Level"), QKeySequence(), [this] { coord_.setWindowLevel(initial_wl_); });
@@ -234,6 +257,7 @@ void MainWindow::buildMenus() {
   for (const char* n : {"navigate", "draw", "windowLevel"}) view->addAction(action(n));
   view->addSeparator();
   for (const char* n : {"axial", "sagittal", "coronal", "reset"}) view->addAction(action(n));
+  view->addAction(action("nextPlane"));
   view->addSeparator();
   for (const char* n : {"autoWL", "resetWL"}) view->addAction(action(n));
 
@@ -243,6 +267,7 @@ void MainWindow::buildMenus() {
   for (const char* n : {"navigate", "draw", "windowLevel"}) tools->addAction(action(n));
   tools->addSeparator();
   for (const char* n : {"axial", "sagittal", "coronal", "reset"}) tools->addAction(action(n));
+  tools->addAction(action("nextPlane"));
   tools->addSeparator();
   tools->addAction(action("autoWL"));
   tools->addSeparator();
@@ -400,7 +425,9 @@ bool MainWindow::saveSession(const QString& path) {
                                          coord_.windowLevel());
     io::write_session(p, s);
   } catch (const std::exception& e) {
-    showError(QString::fromUtf8(e.what()));
+    QString text = QString::fromUtf8(e.what());  // name the file (FileError already does)
+    if (!text.startsWith(QString::fromStdString(p))) text = QString::fromStdString(p) + ": " + text;
+    showError(text);  // the file on disk is as it was (written atomically)
     return false;
   }
   session_path_ = QString::fromStdString(p);
@@ -557,5 +584,7 @@ QImage MainWindow::grabWindow() {
   painter.end();
   return image;
 }
+
+std::optional<vspring::QuadMesh> MainWindow::fittedMesh() const { return live_fit_->fittedMesh(); }
 
 }  // namespace trusmesh::studio

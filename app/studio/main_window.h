@@ -12,18 +12,27 @@
 #include "app/studio/slice_view_widget.h"
 #include "app/studio/volume_view_widget.h"
 
+#include "vspring/mesh.h"
+
 #include <QFutureWatcher>
 #include <QMainWindow>
 
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 
 class QAction;
 class QLabel;
 class QMenu;
 class QProgressBar;
 class QToolButton;
+
+namespace trusmesh::studio {
+class ExportActions;  // app/studio/export_actions.h
+class Recovery;       // app/studio/recovery.h
+class LiveFit;        // app/studio/live_fit.h
+}  // namespace trusmesh::studio
 
 namespace trusmesh::studio {
 
@@ -47,6 +56,7 @@ class MainWindow : public QMainWindow {
 
   /// Batch mode (--screenshot, --benchmark-reslice): errors go to stderr, no dialogs.
   void setBatchMode(bool on) { batch_ = on; }
+  bool batchMode() const { return batch_; }
   /// Ask before discarding unsaved contours (off in tests).
   void setConfirmDiscard(bool on) { confirm_discard_ = on; }
 
@@ -55,6 +65,17 @@ class MainWindow : public QMainWindow {
   SliceViewWidget* sliceView() { return slice_; }
   VolumeViewWidget* volumeView() { return volume_; }
   ContourPanel* panel() { return panel_; }
+  /// File > Export / Import (mesh, label map, screenshots, Slicer markups).
+  ExportActions* exportActions() { return export_actions_; }
+  /// The recovery copy of unsaved changes and the restore offer.
+  Recovery* recovery() { return recovery_; }
+  /// The live fit: worker thread, Fit panel, surface in 3D, outline in 2D, next plane (N).
+  LiveFit* liveFit() { return live_fit_; }
+  /// The final fitted surface of the session as it is now (world LPS mm,
+  /// closed, outward; equal to `trusmesh fit` on the saved session), or
+  /// nullopt while a fit is in flight, with fewer than 2 contours, or after a
+  /// fit error. LiveFit::waitForFit() waits for it.
+  std::optional<vspring::QuadMesh> fittedMesh() const;
   QString imagePath() const { return image_path_; }
   QString imageSha256() const { return image_sha_; }
   QString sessionPath() const { return session_path_; }
@@ -112,6 +133,9 @@ class MainWindow : public QMainWindow {
   bool confirm_discard_ = true;
   QString image_path_, image_sha_, session_path_, last_error_;
   WindowLevel initial_wl_;
+  ExportActions* export_actions_ = nullptr;  // children of the window
+  Recovery* recovery_ = nullptr;
+  LiveFit* live_fit_ = nullptr;
 };
 
 }  // namespace trusmesh::studio

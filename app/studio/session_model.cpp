@@ -1,5 +1,7 @@
 #include "app/studio/session_model.h"
 
+#include "app/studio/fit_settings.h"
+
 namespace trusmesh::studio {
 
 void SessionModel::reset(Session session) {
@@ -7,7 +9,9 @@ void SessionModel::reset(Session session) {
   history_.clear();
   hidden_.clear();
   selected_ = 0;
+  emit sessionReplaced();
   emit contoursChanged();
+  emit fitSettingsChanged();
   emit selectionChanged(0);
   setDirty(false);
 }
@@ -26,6 +30,19 @@ int SessionModel::addContour(Contour c) {
   return id;
 }
 
+std::vector<int> SessionModel::addContours(std::vector<Contour> contours) {
+  std::vector<int> ids;
+  if (contours.empty()) return ids;
+  history_.push(session_);
+  for (Contour& c : contours) {
+    if (c.id <= 0 || find_contour(session_, c.id) >= 0) c.id = next_contour_id(session_);
+    ids.push_back(c.id);
+    session_.contours.push_back(std::move(c));
+  }
+  changed();
+  return ids;
+}
+
 void SessionModel::removeContour(int id) {
   const int i = find_contour(session_, id);
   if (i < 0) return;
@@ -36,11 +53,22 @@ void SessionModel::removeContour(int id) {
   changed();
 }
 
+void SessionModel::setFitOptions(const vspring::FitOptions& options) {
+  if (session_.has_fit && same_fit_settings(session_.fit, options)) return;
+  history_.push(session_);
+  session_.fit = options;
+  session_.fit.observer = nullptr;
+  session_.has_fit = true;
+  changed();
+  emit fitSettingsChanged();
+}
+
 bool SessionModel::undo() {
   if (!history_.can_undo()) return false;
   session_ = history_.undo(session_);
   if (selected_ && find_contour(session_, selected_) < 0) select(0);
   changed();
+  emit fitSettingsChanged();
   return true;
 }
 
@@ -49,6 +77,7 @@ bool SessionModel::redo() {
   session_ = history_.redo(session_);
   if (selected_ && find_contour(session_, selected_) < 0) select(0);
   changed();
+  emit fitSettingsChanged();
   return true;
 }
 

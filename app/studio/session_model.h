@@ -10,6 +10,7 @@
 #include <QObject>
 
 #include <set>
+#include <vector>
 
 namespace trusmesh::studio {
 
@@ -24,8 +25,15 @@ class SessionModel : public QObject {
   void reset(Session session);
   /// Adds a contour (id 0 gets next_contour_id()); returns its id. Undoable.
   int addContour(Contour c);
+  /// Adds several contours as one undoable change (an import); ids as in
+  /// addContour, kept where free. Returns their ids (nothing for none).
+  std::vector<int> addContours(std::vector<Contour> contours);
   /// Removes the contour with `id` (no-op if absent). Undoable.
   void removeContour(int id);
+  /// Replaces the session's fit settings (its "fit" object, which `trusmesh
+  /// fit` reads; the observer is never kept) and marks them as stored
+  /// (has_fit). No-op if they equal the current ones. Undoable.
+  void setFitOptions(const vspring::FitOptions& options);
   bool undo();
   bool redo();
   bool canUndo() const { return history_.can_undo(); }
@@ -42,7 +50,12 @@ class SessionModel : public QObject {
   void setDirty(bool d);
 
  signals:
+  /// The session changed: contours, or fit settings (then fitSettingsChanged() too).
   void contoursChanged();
+  /// The fit settings may have changed (setFitOptions, undo, redo, reset).
+  void fitSettingsChanged();
+  /// reset() is replacing the whole session (emitted before contoursChanged()).
+  void sessionReplaced();
   void selectionChanged(int id);
   void dirtyChanged(bool dirty);
 

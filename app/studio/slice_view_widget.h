@@ -61,6 +61,10 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
 
   /// Performs pending updates (reslice, grey mapping, overlays) and renders now.
   void renderNow();
+  /// Renders soon (after others add their own overlay actors to renderer()).
+  void scheduleRender() { request(kOverlay); }
+  /// The 2D renderer: plane coordinates (mm), image at z = 0, overlays at z = 0.5.
+  vtkRenderer* renderer() const { return renderer_.Get(); }
   /// The samples currently shown (grid pixels, NaN outside) and their grid.
   const float* sliceValues() const { return reslicer_.values(); }
   SliceGrid sliceGrid() const { return shown_grid_; }

@@ -8,7 +8,9 @@
 #include <QTimer>
 
 #include <vtkActor.h>
+#include <vtkAnnotatedCubeActor.h>
 #include <vtkAxesActor.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCaptionActor2D.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -16,6 +18,7 @@
 #include <vtkImageData.h>
 #include <vtkImageMapper3D.h>
 #include <vtkImageProperty.h>
+#include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkMatrix4x4.h>
 #include <vtkOrientationMarkerWidget.h>
 #include <vtkPolyData.h>
@@ -61,10 +64,27 @@ VolumeViewWidget::VolumeViewWidget(SliceCoordinator* coordinator, SessionModel* 
 
   setup_lines(outline_actor_, outline_pd_, 1.5, false, {0.75, 0.75, 0.8});
   setup_lines(slice_edge_actor_, slice_edge_pd_, 2, false, {0.3, 1.0, 0.3});
-  setup_lines(contours_actor_, contours_pd_, 2, true, {1, 1, 1}, 0.85);
+  setup_lines(contours_actor_, contours_pd_, 2, true, {1, 1, 1});  // opaque: full colour in front of the slice, hidden behind it
   setup_lines(current_actor_, current_pd_, 5, true, {1, 1, 1});
   for (vtkActor* a : {outline_actor_.Get(), slice_edge_actor_.Get(), contours_actor_.Get(), current_actor_.Get()})
     renderer_->AddActor(a);
+  // The same contours faintly on a layer above the scene (no depth test
+  // against it): the parts behind the slice or a surface still show, so the
+  // user sees every contour from any side.
+  {
+    vtkNew<vtkRenderer> ghosts;
+    renderWindow()->SetNumberOfLayers(std::max(2, renderWindow()->GetNumberOfLayers()));
+    ghosts->SetLayer(1);
+    ghosts->SetActiveCamera(renderer_->GetActiveCamera());
+    ghosts->InteractiveOff();
+    for (auto [pd, width] : {std::pair{contours_pd_.Get(), 2.0}, std::pair{current_pd_.Get(), 4.0}}) {
+      vtkNew<vtkActor> ghost;
+      setup_lines(ghost, pd, width, true, {1, 1, 1}, 0.3);
+      ghost->PickableOff();
+      ghosts->AddActor(ghost);
+    }
+    renderWindow()->AddRenderer(ghosts);
+  }
 
   rgba_->SetExtent(0, 0, 0, 0, 0, 0);
   rgba_->AllocateScalars(VTK_UNSIGNED_CHAR, 4);
@@ -75,21 +95,45 @@ VolumeViewWidget::VolumeViewWidget(SliceCoordinator* coordinator, SessionModel* 
   slice_actor_->GetProperty()->SetColorLevel(127.5);
   renderer_->AddViewProp(slice_actor_);
 
-  axes_->SetXAxisLabelText("L");
-  axes_->SetYAxisLabelText("P");
-  axes_->SetZAxisLabelText("S");
-  axes_->SetShaftTypeToCylinder();
-  axes_->SetTotalLength(1, 1, 1);
-  for (vtkCaptionActor2D* c : {axes_->GetXAxisCaptionActor2D(), axes_->GetYAxisCaptionActor2D(), axes_->GetZAxisCaptionActor2D()}) {
-    c->GetTextActor()->SetTextScaleModeToNone();
-    c->GetCaptionTextProperty()->SetFontSize(14);
-    c->GetCaptionTextProperty()->BoldOn();
-  }
-  marker_->SetOrientationMarker(axes_);
+  // Free rotation with the mouse (left: rotate, middle: pan, right / wheel:
+  // zoom), whatever VTK's default interactor style is.
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  renderWindow()->GetInteractor()->SetInteractorStyle(style);
+
+  // Orientation marker: a cube labelled with the patient directions (LPS:
+  // +x left, +y posterior, +z superior), as in 3D Slicer.
+  vtkNew<vtkAnnotatedCubeActor> cube;
+  cube->SetXPlusFaceText("L");
+  cube->SetXMinusFaceText("R");
+  cube->SetYPlusFaceText("P");
+  cube->SetYMinusFaceText("A");
+  cube->SetZPlusFaceText("S");
+  cube->SetZMinusFaceText("I");
+  cube->SetFaceTextScale(0.55);
+  cube->GetCubeProperty()->SetColor(0.55, 0.58, 0.66);
+  cube->GetTextEdgesProperty()->SetColor(0.2, 0.2, 0.2);
+  cube->GetXPlusFaceProperty()->SetColor(1.0, 0.45, 0.45);
+  cube->GetXMinusFaceProperty()->SetColor(1.0, 0.45, 0.45);
+  cube->GetYPlusFaceProperty()->SetColor(0.45, 1.0, 0.45);
+  cube->GetYMinusFaceProperty()->SetColor(0.45, 1.0, 0.45);
+  cube->GetZPlusFaceProperty()->SetColor(0.5, 0.65, 1.0);
+  cube->GetZMinusFaceProperty()->SetColor(0.5, 0.65, 1.0);
+  marker_->SetOrientationMarker(cube);
   marker_->SetInteractor(renderWindow()->GetInteractor());
-  marker_->SetViewport(0.0, 0.0, 0.2, 0.2);
   marker_->SetEnabled(1);
   marker_->InteractiveOff();
+  // Keep the marker a square of 130 px (at most a third of the view) at the
+  // bottom left, whatever the view's size: adjusted before every render.
+  vtkNew<vtkCallbackCommand> square;
+  square->SetClientData(this);
+  square->SetCallback([](vtkObject* caller, unsigned long, void* self, void*) {
+    auto* view = static_cast<VolumeViewWidget*>(self);
+    const int* size = static_cast<vtkRenderWindow*>(caller)->GetSize();
+    if (size[0] <= 0 || size[1] <= 0) return;
+    const double side = std::min({130.0, size[0] / 3.0, size[1] / 3.0});
+    view->marker_->SetViewport(0.0, 0.0, side / size[0], side / size[1]);
+  });
+  renderWindow()->AddObserver(vtkCommand::StartEvent, square);
 
   timer_->setSingleShot(true);
   connect(timer_, &QTimer::timeout, this, [this] { renderNow(); });
@@ -111,7 +155,10 @@ VolumeViewWidget::VolumeViewWidget(SliceCoordinator* coordinator, SessionModel* 
   connect(model_, &SessionModel::selectionChanged, this, [this] { request(kContours); });
 }
 
-VolumeViewWidget::~VolumeViewWidget() { marker_->SetEnabled(0); }
+VolumeViewWidget::~VolumeViewWidget() {
+  renderWindow()->RemoveObservers(vtkCommand::StartEvent);  // the marker's resize callback points at this
+  marker_->SetEnabled(0);
+}
 
 bool VolumeViewWidget::event(QEvent* e) {
   switch (e->type()) {

@@ -37,6 +37,11 @@ class VolumeViewWidget : public QVTKOpenGLNativeWidget {
   void resetCamera();
   /// Performs pending updates and renders now (ignores the throttle).
   void renderNow();
+  /// Renders soon (throttled while dragging), e.g. after a change to an actor
+  /// that another part added to renderer().
+  void scheduleRender() { request(0); }
+  /// The 3D renderer (world mm).
+  vtkRenderer* renderer() const { return renderer_.Get(); }
   /// Time of the last slice reslice + colour mapping, ms.
   double lastUpdateMs() const { return last_update_ms_; }
   /// Minimum time between renders while the user drags in the 2D view.

@@ -1,0 +1,114 @@
+// app/studio/fit_panel.h — the Fit panel (docked below the contour panel):
+//   - fit settings: resolution, refinement levels, the spring balance
+//     (normal, tangential, external), Defaults. Edits go to the session
+//     (settingsEdited -> SessionModel::setFitOptions: undoable, saved in the
+//     session's "fit" object that `trusmesh fit` reads);
+//   - the surface: state (fitting / warm preview / final / error),
+//     iterations, residual RMS (mm), enclosed volume (mL), surface area
+//     (mm^2), quads, watertightness, time;
+//   - display: show the surface in 3D, its opacity, colour by support, the
+//     2D outline;
+//   - where to draw next: the unsupported area and how much the last change
+//     reduced it, "Next plane (N)", and the drawing warnings (here, never in
+//     a modal box).
+#pragma once
+
+#include "vspring/deform.h"
+
+#include <QWidget>
+
+#include <string>
+#include <vector>
+
+class QCheckBox;
+class QDoubleSpinBox;
+class QLabel;
+class QPushButton;
+class QSlider;
+class QSpinBox;
+
+namespace trusmesh::studio {
+
+struct FitOutcome;
+
+class FitPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit FitPanel(QWidget* parent = nullptr);
+
+  /// Shows these settings (no settingsEdited()).
+  void setSettings(const vspring::FitOptions& options);
+  /// The settings as the widgets show them (other fields from `base`).
+  vspring::FitOptions settings(const vspring::FitOptions& base) const;
+
+  /// A fit is running for the newest edit.
+  void showFitting();
+  /// A result (preview, final or failure); `shown_ms` = edit to surface on screen.
+  void showOutcome(const FitOutcome& outcome, double shown_ms);
+  /// No contours / no surface yet.
+  void showNothing(const QString& why);
+  /// The unsupported area and its change text ("" for none).
+  void showGuidance(double unsupported_mm2, double surface_mm2, const QString& change);
+
+  QSpinBox* resolutionSpin() const { return resolution_; }
+  QSpinBox* levelsSpin() const { return levels_; }
+  QDoubleSpinBox* normalSpin() const { return normal_; }
+  QDoubleSpinBox* tangentialSpin() const { return tangential_; }
+  QDoubleSpinBox* externalSpin() const { return external_; }
+  QPushButton* defaultsButton() const { return defaults_; }
+  QPushButton* nextPlaneButton() const { return next_; }
+  QCheckBox* showSurfaceBox() const { return show_surface_; }
+  QCheckBox* supportBox() const { return support_; }
+  QCheckBox* outlineBox() const { return outline_; }
+  QSlider* opacitySlider() const { return opacity_; }
+  QLabel* stateLabel() const { return state_; }
+  QLabel* iterationsLabel() const { return iterations_; }
+  QLabel* residualLabel() const { return residual_; }
+  QLabel* volumeLabel() const { return volume_; }
+  QLabel* areaLabel() const { return area_; }
+  QLabel* timeLabel() const { return time_; }
+  QLabel* unsupportedLabel() const { return unsupported_; }
+  QLabel* changeLabel() const { return change_; }
+  QLabel* warningsLabel() const { return warnings_; }
+
+ signals:
+  /// The user changed a setting (all widgets' values, other fields as last set).
+  void settingsEdited(const vspring::FitOptions& options);
+  void nextPlaneRequested();
+  void surfaceVisibilityChanged(bool on);
+  void opacityChanged(double opacity);
+  void supportColoringChanged(bool on);
+  void outlineVisibilityChanged(bool on);
+
+ private:
+  void edited();
+  void clearNumbers();
+  void setWarnings(const std::vector<std::string>& warnings);
+
+  vspring::FitOptions shown_;
+  bool syncing_ = false;
+  QSpinBox* resolution_;
+  QSpinBox* levels_;
+  QDoubleSpinBox* normal_;
+  QDoubleSpinBox* tangential_;
+  QDoubleSpinBox* external_;
+  QLabel* quads_;
+  QPushButton* defaults_;
+  QLabel* state_;
+  QLabel* iterations_;
+  QLabel* residual_;
+  QLabel* volume_;
+  QLabel* area_;
+  QLabel* mesh_;
+  QLabel* time_;
+  QCheckBox* show_surface_;
+  QSlider* opacity_;
+  QCheckBox* support_;
+  QCheckBox* outline_;
+  QLabel* unsupported_;
+  QLabel* change_;
+  QPushButton* next_;
+  QLabel* warnings_;
+};
+
+}  // namespace trusmesh::studio

@@ -1,0 +1,31 @@
+// app/studio/fit_settings.h — comparing fit settings and fit input, for the
+// studio's undo of fit settings and its live fit (no Qt).
+#pragma once
+
+#include "core/session.h"
+#include "vspring/deform.h"
+
+#include <vector>
+
+namespace trusmesh::studio {
+
+/// Whether two FitOptions agree in every field a fit uses (smoothing and all
+/// numbers; the observer is ignored).
+inline bool same_fit_settings(const vspring::FitOptions& a, const vspring::FitOptions& b) {
+  return a.smoothing == b.smoothing && a.resolution == b.resolution && a.levels == b.levels &&
+         a.normal_spring == b.normal_spring && a.tangential_spring == b.tangential_spring &&
+         a.external_spring == b.external_spring && a.sample_spacing_mm == b.sample_spacing_mm &&
+         a.tolerance_mm == b.tolerance_mm && a.max_iterations == b.max_iterations && a.robust == b.robust &&
+         a.robust_scale_mm == b.robust_scale_mm && a.consensus_window_mm == b.consensus_window_mm;
+}
+
+/// Whether two contour sets are the same fit input (order, closedness, every
+/// coordinate bit for bit; ids, planes and visibility do not matter to a fit).
+inline bool same_fit_contours(const std::vector<Contour>& a, const std::vector<Contour>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i].closed != b[i].closed || a[i].points != b[i].points) return false;
+  return true;
+}
+
+}  // namespace trusmesh::studio

@@ -1,0 +1,192 @@
+#include "app/studio/live_fit.h"
+
+#include "app/studio/session_model.h"
+#include "app/studio/slice_coordinator.h"
+#include "app/studio/slice_view_widget.h"
+#include "app/studio/volume_view_widget.h"
+
+#include <QCoreApplication>
+#include <QElapsedTimer>
+#include <QSlider>
+#include <QThread>
+
+#include <cmath>
+#include <limits>
+
+namespace trusmesh::studio {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+LiveFit::LiveFit(SliceCoordinator* coordinator, SessionModel* model, SliceViewWidget* slice, VolumeViewWidget* volume,
+                 QWidget* window)
+    : QObject(window),
+      coord_(coordinator),
+      model_(model),
+      slice_(slice),
+      volume_(volume),
+      worker_(new FitWorker(this)),
+      panel_(new FitPanel(window)),
+      surface_(std::make_unique<SurfaceView3D>(volume->renderer())),
+      cut_(std::make_unique<SurfaceCut2D>(slice->renderer())),
+      unsupported_change_(std::numeric_limits<double>::quiet_NaN()) {
+  surface_->setOpacity(panel_->opacitySlider()->value() / 100.0);
+
+  connect(model_, &SessionModel::sessionReplaced, this, [this] {
+    worker_->reset();
+    previous_final_.reset();
+    next_.reset();
+    unsupported_change_ = std::numeric_limits<double>::quiet_NaN();
+  });
+  connect(model_, &SessionModel::contoursChanged, this, &LiveFit::sessionChanged);
+  connect(model_, &SessionModel::fitSettingsChanged, this, [this] { panel_->setSettings(model_->session().fit); });
+  connect(panel_, &FitPanel::settingsEdited, this, [this](const vspring::FitOptions& o) { model_->setFitOptions(o); });
+  connect(panel_, &FitPanel::nextPlaneRequested, this, [this] { goToNextPlane(); });
+  connect(panel_, &FitPanel::surfaceVisibilityChanged, this, [this](bool on) {
+    surface_->setVisible(on);
+    volume_->scheduleRender();
+  });
+  connect(panel_, &FitPanel::opacityChanged, this, [this](double o) {
+    surface_->setOpacity(o);
+    volume_->scheduleRender();
+  });
+  connect(panel_, &FitPanel::supportColoringChanged, this, [this](bool on) {
+    surface_->setSupportColoring(on);
+    volume_->scheduleRender();
+  });
+  connect(panel_, &FitPanel::outlineVisibilityChanged, this, [this](bool on) {
+    cut_->setVisible(on);
+    slice_->scheduleRender();
+  });
+  connect(coord_, &SliceCoordinator::planeChanged, this, &LiveFit::updateCut);
+  connect(worker_, &FitWorker::updated, this, &LiveFit::apply);
+  panel_->setSettings(model_->session().fit);
+}
+
+LiveFit::~LiveFit() = default;
+
+void LiveFit::sessionChanged() {
+  const Session& s = model_->session();
+  if (worker_->isLatestInput(s)) return;  // e.g. a contour shown or hidden: nothing to re-fit
+  worker_->request(s);
+  panel_->showFitting();
+}
+
+std::shared_ptr<const FitOutcome> LiveFit::fittedOutcome() const {
+  if (!worker_->isLatestInput(model_->session())) return nullptr;
+  return worker_->finalResult();
+}
+
+std::optional<vspring::QuadMesh> LiveFit::fittedMesh() const {
+  const auto o = fittedOutcome();
+  if (!o) return std::nullopt;
+  return o->fit.mesh;
+}
+
+bool LiveFit::upToDate() const {
+  return worker_->isLatestInput(model_->session()) && !worker_->busy() && shown_ &&
+         shown_->generation == worker_->generation() && shown_->kind != FitOutcome::Kind::Preview;
+}
+
+bool LiveFit::waitForFit(int timeout_ms) {
+  QElapsedTimer t;
+  t.start();
+  while (!upToDate() && t.elapsed() < timeout_ms) {
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 10);
+    if (!upToDate()) QThread::msleep(1);
+  }
+  return upToDate();
+}
+
+void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
+  const auto t_apply = std::chrono::steady_clock::now();
+  delivered_ms_ = ms_since(o->requested);
+  shown_ = o;
+  const bool final = o->kind != FitOutcome::Kind::Preview;
+  if (o->ok()) {
+    surface_->setMesh(&o->fit.mesh, o->support);
+    cut_->setSlicer(o->slicer);
+  } else {
+    surface_->setMesh(nullptr, {});
+    cut_->setSlicer(nullptr);
+  }
+  updateCut();
+  volume_->renderNow();
+  slice_->renderNow();
+  const double ms = ms_since(o->requested);
+  apply_ms_ = ms_since(t_apply);
+  (final ? final_ms_ : preview_ms_) = ms;
+
+  if (!o->ok()) {
+    if (o->contours.size() < 2)
+      panel_->showNothing(tr("Draw at least 2 contours (on different planes) to fit a surface (%1 so far).").arg(o->contours.size()));
+    else
+      panel_->showOutcome(*o, ms);
+    previous_final_.reset();
+    unsupported_change_ = std::numeric_limits<double>::quiet_NaN();
+    emit surfaceShown(true);
+    return;
+  }
+  panel_->showOutcome(*o, ms);
+  QString change;
+  if (final) {
+    unsupported_change_ = std::numeric_limits<double>::quiet_NaN();
+    if (previous_final_ && previous_final_->ok()) {
+      const double d = o->unsupported_mm2 - previous_final_->unsupported_mm2;
+      unsupported_change_ = d;
+      const long dc = static_cast<long>(o->contours.size()) - static_cast<long>(previous_final_->contours.size());
+      const double before = previous_final_->unsupported_mm2;
+      const QString pct = before > 0 ? QString::asprintf(" (%.0f %%)", 100.0 * std::abs(d) / before) : QString();
+      const QString what = dc == 1 ? tr("The last contour") : dc == -1 ? tr("Removing a contour") : tr("The last change");
+      if (d <= 0)
+        change = tr("%1 reduced it by %2 mm²%3.").arg(what).arg(-d, 0, 'f', 0).arg(pct);
+      else
+        change = tr("%1 raised it by %2 mm²%3.").arg(what).arg(d, 0, 'f', 0).arg(pct);
+    }
+    previous_final_ = o;
+  } else if (previous_final_ && previous_final_->ok()) {
+    change = tr("(preview; the final fit follows)");
+  }
+  panel_->showGuidance(o->unsupported_mm2, o->stats.area_mm2, change);
+  emit surfaceShown(final);
+}
+
+void LiveFit::updateCut() {
+  cut_->update(coord_->plane());
+  slice_->scheduleRender();
+}
+
+bool LiveFit::goToNextPlane() {
+  if (!shown_ || !shown_->ok()) {
+    emit message(tr("Next plane: there is no surface yet (draw at least 2 contours)"));
+    return false;
+  }
+  NextPlane np;
+  try {
+    np = next_plane(shown_->fit.mesh, model_->session().contours);
+  } catch (const std::exception& e) {
+    emit message(tr("Next plane: %1").arg(QString::fromUtf8(e.what())));
+    return false;
+  }
+  const Eigen::Vector3d n = np.plane.normal.normalized();
+  Eigen::Vector3d up = np.in_plane_up - np.in_plane_up.dot(n) * n;  // in the plane (it is, up to rounding)
+  if (up.norm() < 1e-9) up = n.unitOrthogonal();
+  up.normalize();
+  const Eigen::Vector3d e1 = up.cross(n);  // e1 x e2 = n with e2 = up
+  try {
+    coord_->setPlane(SlicePlane(np.plane.origin, e1, up));
+  } catch (const std::exception& e) {
+    emit message(tr("Next plane: %1").arg(QString::fromUtf8(e.what())));
+    return false;
+  }
+  slice_->centerOn(Eigen::Vector2d::Zero());
+  next_ = np;
+  emit message(tr("Next plane: through the least-supported region (%1 mm from the nearest contour)")
+                   .arg(np.target_support_mm, 0, 'f', 1));
+  return true;
+}
+
+}  // namespace trusmesh::studio

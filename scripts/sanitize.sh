@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The non-GUI tests under AddressSanitizer + UndefinedBehaviorSanitizer:
+# installs what is missing (deps.sh checks), builds everything but the
+# studio and the benchmarks with GCC and -fsanitize=address,undefined (-O1,
+# asserts on, -g1) into
+# build-asan/, and runs `ctest -LE gui` there. Any sanitizer report fails its
+# test (halt_on_error; UBSan does not recover). Leaks inside third-party
+# libraries are suppressed narrowly by tests/sanitizers/lsan.supp.
+# GCC, not Clang: Debian's ITK 5.2 headers were generated for GCC only
+# (itk_compiler_detection.h: "#error Unsupported compiler" under Clang); the
+# runtimes (libasan8, libubsan1) come with g++.
+#   ASAN_BUILD_DIR=...  another build folder   JOBS=N  parallel jobs (default: cores)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/deps.sh checks
+ROOT=$PWD
+BUILD_DIR=${ASAN_BUILD_DIR:-build-asan}
+JOBS=${JOBS:-$(nproc)}
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache); fi
+
+# Also during the build: gtest_discover_tests runs each test binary.
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0"
+if command -v llvm-symbolizer >/dev/null; then export ASAN_SYMBOLIZER_PATH=$(command -v llvm-symbolizer); fi
+
+start=$(date +%s)
+CC=gcc CXX=g++ cmake -S . -B "$BUILD_DIR" -DTRUSMESH_SANITIZE=ON \
+  -DTRUSMESH_BUILD_STUDIO=OFF -DTRUSMESH_BUILD_BENCH=OFF \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1" "${launcher[@]}" ${CMAKE_ARGS:-} \
+  > "$BUILD_DIR.configure.log" 2>&1 \
+  || { cat "$BUILD_DIR.configure.log"; echo "error: cmake configure failed (log above)" >&2; exit 1; }
+cmake --build "$BUILD_DIR" -j "$JOBS"
+built=$(date +%s)
+status=0
+(cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" -LE gui) || status=$?
+echo "sanitize: build $((built - start)) s, tests $(($(date +%s) - built)) s (ASan + UBSan, $BUILD_DIR)"
+exit $status

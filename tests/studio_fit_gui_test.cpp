@@ -1,0 +1,460 @@
+// GUI tests of the studio's live fit (label `gui`: under xvfb-run with Mesa's
+// llvmpipe, see scripts/test.sh): contours drawn by mouse drags on three
+// planes give a watertight surface whose volume in the Fit panel equals
+// `trusmesh fit` on the saved session; undo/redo of contours and of fit
+// settings re-fit; "next plane" (N) crosses the least-supported region; the
+// surface's outline in the 2D view lies where the mesh cuts the plane.
+#include "app/studio/live_fit.h"
+#include "app/studio/main_window.h"
+#include "app/studio/recovery.h"
+#include "core/contour_list.h"
+#include "core/guidance.h"
+#include "core/mesh_check.h"
+#include "core/shapes.h"
+#include "io/image_io.h"
+#include "io/session_json.h"
+#include "vspring/deform.h"
+#include "vspring/validate.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <QApplication>
+#include <QCheckBox>
+#include <QPushButton>
+#include <QLabel>
+#include <QMessageBox>
+#include <QProcess>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QSpinBox>
+#include <QSurfaceFormat>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QVTKOpenGLNativeWidget.h>
+
+#include <vtkActor.h>
+#include <vtkPolyData.h>
+#include <vtkScalarBarActor.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <random>
+
+using namespace trusmesh;
+using namespace trusmesh::studio;
+
+namespace {
+
+std::unique_ptr<QTemporaryDir> g_tmp;
+
+// A volume with a tilted direction matrix, anisotropic spacing and a
+// non-zero origin (as in studio_gui_test).
+Volume test_volume() {
+  Volume v;
+  v.grid.origin = Eigen::Vector3d(-21.0, 12.5, 40.0);
+  v.grid.direction = Eigen::AngleAxisd(0.35, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  v.grid.spacing = Eigen::Vector3d(0.5, 0.6, 0.7);
+  v.grid.size = {72, 64, 56};
+  v.data.resize(static_cast<size_t>(v.grid.count()));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> noise(-25, 25);
+  for (int k = 0; k < v.grid.size[2]; ++k)
+    for (int j = 0; j < v.grid.size[1]; ++j)
+      for (int i = 0; i < v.grid.size[0]; ++i)
+        v.data[static_cast<size_t>(v.grid.index(i, j, k))] =
+            120 + 70 * std::sin(0.25f * i) * std::cos(0.18f * j) + 1.5f * k + noise(rng);
+  return v;
+}
+
+const std::string& test_volume_path() {
+  static const std::string path = [] {
+    const std::string p = g_tmp->filePath("fit-test-volume.mha").toStdString();
+    io::write_image(p, test_volume(), PixelType::Float32);
+    return p;
+  }();
+  return path;
+}
+
+bool wait_loaded(MainWindow& w, int ms = 60000) {
+  QSignalSpy spy(&w, &MainWindow::loaded);
+  if (!spy.wait(ms)) return false;
+  return spy.takeFirst().at(0).toBool();
+}
+
+void settle(int ms = 30) {
+  QApplication::processEvents();
+  QTest::qWait(ms);
+  QApplication::processEvents();
+}
+
+void mouse(QWidget* w, QEvent::Type type, const QPointF& at, Qt::MouseButton button, Qt::MouseButtons buttons) {
+  QMouseEvent e(type, at, w->mapToGlobal(QPoint(0, 0)) + at, button, buttons, Qt::NoModifier);
+  QApplication::sendEvent(w, &e);
+}
+
+void key(MainWindow& w, Qt::Key k, Qt::KeyboardModifiers mods = Qt::NoModifier) {
+  QTest::keyClick(&w, k, mods);
+  settle(5);
+}
+
+double panel_number(const QLabel* l) { return l->text().split(' ').front().toDouble(); }
+
+// `trusmesh fit SESSION --report`: the report's JSON.
+nlohmann::json cli_fit(const QString& session) {
+  const QString out = session + ".stl", report = session + ".report.json";
+  QProcess p;
+  p.start(TRUSMESH_CLI, {"fit", session, "-o", out, "--report", report});
+  EXPECT_TRUE(p.waitForFinished(120000));
+  EXPECT_EQ(p.exitCode(), 0) << p.readAllStandardError().toStdString();
+  std::ifstream in(report.toStdString());
+  nlohmann::json j;
+  if (in) in >> j;
+  return j;
+}
+
+class LiveFitStudio : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    w = std::make_unique<MainWindow>();
+    w->setConfirmDiscard(false);
+    // Recovery copies (another part of the studio) go to this test's own folder, never asked about.
+    w->recovery()->setFolder(g_tmp->filePath(QString("recovery-") + ::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    w->recovery()->setAnswer(Recovery::Answer::Discard);
+    w->resize(1500, 950);
+    w->show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(w.get()));
+    QApplication::setActiveWindow(w.get());
+    settle();
+    w->openImage(QString::fromStdString(test_volume_path()));
+    ASSERT_TRUE(wait_loaded(*w)) << w->lastError().toStdString();
+    settle(100);
+  }
+  void TearDown() override {
+    for (QWidget* top : QApplication::topLevelWidgets())
+      if (auto* box = qobject_cast<QMessageBox*>(top)) box->close();
+    w.reset();
+    settle();
+  }
+  const Volume& volume() { return *w->coordinator()->volume(); }
+  SliceViewWidget* view() { return w->sliceView(); }
+  LiveFit* live() { return w->liveFit(); }
+  const Session& session() { return w->sessionModel()->session(); }
+  QPointF local_of_plane(const Eigen::Vector2d& uv) { return view()->toLocal(view()->view().plane_to_screen(uv)); }
+
+  // The test ellipsoid: semi-axes along the volume's index axes, at its centre.
+  Eigen::Vector3d centre() { return grid_center(volume().grid); }
+  double semi_axis_along(const Eigen::Vector3d& dir) {
+    const Eigen::Vector3d semi(13.0, 10.0, 8.0);
+    Eigen::Index k = 0;
+    (volume().grid.direction.transpose() * dir).cwiseAbs().maxCoeff(&k);
+    return semi(k);
+  }
+
+  // Drags a stroke along `uv` (plane mm) in Draw mode on the current plane.
+  void drag_stroke(const std::vector<Eigen::Vector2d>& uv) {
+    if (w->coordinator()->tool() != StudioTool::Draw) key(*w, Qt::Key_D);
+    ASSERT_EQ(w->coordinator()->tool(), StudioTool::Draw);
+    mouse(view(), QEvent::MouseButtonPress, local_of_plane(uv.front()), Qt::LeftButton, Qt::LeftButton);
+    for (size_t i = 1; i < uv.size(); ++i)
+      mouse(view(), QEvent::MouseMove, local_of_plane(uv[i]), Qt::NoButton, Qt::LeftButton);
+    mouse(view(), QEvent::MouseButtonRelease, local_of_plane(uv.back()), Qt::LeftButton, Qt::NoButton);
+  }
+
+  // Moves the slice to the image's `o` plane through the centre and drags
+  // along the test ellipsoid's cut there, released 6 px short of the start
+  // (the drawing tool closes it).
+  void draw_on(Orientation o) {
+    w->coordinator()->setPlane(image_plane(volume().grid, o, centre()));
+    view()->centerOn(Eigen::Vector2d::Zero());
+    settle();
+    const SlicePlane& p = w->coordinator()->plane();
+    const double a = semi_axis_along(p.e1()), b = semi_axis_along(p.e2());
+    std::vector<Eigen::Vector2d> uv;
+    const int n = 160;
+    const double end = 2 * M_PI - 6 * view()->view().mm_per_px / std::max(a, b);
+    for (int i = 0; i <= n; ++i) {
+      const double t = end * i / n;
+      uv.emplace_back(a * std::cos(t), b * std::sin(t));
+    }
+    drag_stroke(uv);
+  }
+
+  void draw_three() {
+    for (Orientation o : {Orientation::Axial, Orientation::Sagittal, Orientation::Coronal}) draw_on(o);
+    ASSERT_EQ(session().contours.size(), 3u);
+    for (const Contour& c : session().contours) EXPECT_TRUE(c.closed);
+  }
+
+  // The cold fit of the session as it is, computed here (not by the studio).
+  vspring::FitResult reference_fit() { return vspring::fit_contours(to_fit_input(session()), session().fit); }
+
+  std::unique_ptr<MainWindow> w;
+};
+
+}  // namespace
+
+TEST_F(LiveFitStudio, ThreeDraggedContoursGiveAWatertightSurfaceWhoseVolumeEqualsTheCommandLine) {
+  draw_on(Orientation::Axial);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_FALSE(live()->fittedMesh().has_value());  // one contour: no surface
+  EXPECT_TRUE(live()->panel()->stateLabel()->text().contains("2 contours")) << live()->panel()->stateLabel()->text().toStdString();
+  draw_on(Orientation::Sagittal);
+  draw_on(Orientation::Coronal);
+  ASSERT_EQ(session().contours.size(), 3u);
+  // The stroke's end returned before the fit was done: the GUI does not wait for it.
+  EXPECT_TRUE(live()->worker()->busy());
+  ASSERT_TRUE(live()->waitForFit());
+
+  const auto mesh = w->fittedMesh();
+  ASSERT_TRUE(mesh.has_value());
+  const MeshCheck check = check_mesh(*mesh);
+  EXPECT_TRUE(check.stats.watertight());
+  EXPECT_EQ(check.stats.euler, 2);
+  EXPECT_EQ(check.self_intersections, 0);
+  // About the ellipsoid the contours were cut from (4/3 pi 13 10 8 mm^3).
+  const double ellipsoid_ml = 4.0 / 3.0 * M_PI * 13 * 10 * 8 / 1000.0;
+  EXPECT_NEAR(check.stats.volume_ml(), ellipsoid_ml, 0.15 * ellipsoid_ml);
+
+  // It is in the 3D view, coloured by support with its colour bar.
+  SurfaceView3D* s3 = live()->surface3D();
+  EXPECT_TRUE(s3->actor()->GetVisibility());
+  EXPECT_EQ(s3->polyData()->GetNumberOfPoints(), mesh->V.rows());
+  EXPECT_TRUE(s3->colorBar()->GetVisibility());
+  live()->panel()->supportBox()->setChecked(false);
+  EXPECT_FALSE(s3->colorBar()->GetVisibility());
+  live()->panel()->showSurfaceBox()->setChecked(false);
+  EXPECT_FALSE(s3->actor()->GetVisibility());
+  live()->panel()->showSurfaceBox()->setChecked(true);
+  EXPECT_TRUE(s3->actor()->GetVisibility());
+
+  // The panel's volume equals `trusmesh fit` on the saved session to 0.1 %.
+  const double panel_ml = panel_number(live()->panel()->volumeLabel());
+  const QString path = g_tmp->filePath("three-contours.json");
+  ASSERT_TRUE(w->saveSession(path));
+  const nlohmann::json report = cli_fit(path);
+  ASSERT_TRUE(report.contains("volume_ml"));
+  const double cli_ml = report["volume_ml"].get<double>();
+  EXPECT_NEAR(panel_ml, cli_ml, 1e-3 * cli_ml) << "panel " << panel_ml << " mL, trusmesh fit " << cli_ml << " mL";
+  // And the surface behind it is the command line's, not just close to it.
+  EXPECT_NEAR(check.stats.volume_ml(), cli_ml, 1e-9 * cli_ml);
+  EXPECT_EQ(report["quads"].get<long>(), mesh->F.rows());
+  EXPECT_NEAR(panel_number(live()->panel()->areaLabel()), report["area_mm2"].get<double>(), 0.1);
+  EXPECT_TRUE(report["watertight"].get<bool>());
+}
+
+TEST_F(LiveFitStudio, UndoAndRedoOfContoursAndFitSettingsRefitTheSurface) {
+  draw_three();
+  ASSERT_TRUE(live()->waitForFit());
+  const double v3 = live()->fittedOutcome()->stats.volume_ml();
+
+  // Undo: the last contour goes, the surface follows (the cold fit of two).
+  key(*w, Qt::Key_Z, Qt::ControlModifier);
+  ASSERT_EQ(session().contours.size(), 2u);
+  ASSERT_TRUE(live()->waitForFit());
+  const auto two = live()->fittedOutcome();
+  ASSERT_TRUE(two);
+  const double v2 = vspring::mesh_stats(reference_fit().mesh).volume_ml();
+  EXPECT_NEAR(two->stats.volume_ml(), v2, 1e-9 * v2);
+  EXPECT_GT(std::abs(v2 - v3), 1e-3 * v3);  // it did change
+  EXPECT_NEAR(panel_number(live()->panel()->volumeLabel()), v2, 1e-3 * v2);
+
+  // Redo: all three are back and so is the surface.
+  key(*w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+  ASSERT_EQ(session().contours.size(), 3u);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v3, 1e-12 * v3);
+
+  // A fit setting from the panel goes into the session (and its undo history).
+  QSpinBox* res = live()->panel()->resolutionSpin();
+  ASSERT_EQ(res->value(), 8);
+  res->setValue(6);
+  EXPECT_EQ(session().fit.resolution, 6);
+  EXPECT_TRUE(session().has_fit);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_EQ(w->fittedMesh()->F.rows(), 6 * 6 * 6 * 4);  // 6 n^2 quads, one refinement level
+  const double v6 = live()->fittedOutcome()->stats.volume_ml();
+  // ... and `trusmesh fit` reads it from the saved session.
+  const QString path = g_tmp->filePath("resolution-6.json");
+  ASSERT_TRUE(w->saveSession(path));
+  const nlohmann::json report = cli_fit(path);
+  EXPECT_EQ(report["quads"].get<long>(), 6 * 6 * 6 * 4);
+  EXPECT_NEAR(report["volume_ml"].get<double>(), v6, 1e-9 * v6);
+
+  key(*w, Qt::Key_Z, Qt::ControlModifier);  // undo the setting
+  EXPECT_EQ(session().fit.resolution, 8);
+  EXPECT_EQ(res->value(), 8);
+  EXPECT_EQ(session().contours.size(), 3u);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_EQ(w->fittedMesh()->F.rows(), 6 * 8 * 8 * 4);
+  EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v3, 1e-12 * v3);
+  key(*w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);  // redo it
+  EXPECT_EQ(session().fit.resolution, 6);
+  EXPECT_EQ(res->value(), 6);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v6, 1e-12 * v6);
+
+  // Defaults: back to resolution 8 (one more undoable change).
+  live()->panel()->defaultsButton()->click();
+  EXPECT_EQ(session().fit.resolution, vspring::FitOptions{}.resolution);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v3, 1e-12 * v3);
+}
+
+TEST_F(LiveFitStudio, NextPlaneCrossesTheLeastSupportedRegionAndAContourThereReducesIt) {
+  draw_three();
+  ASSERT_TRUE(live()->waitForFit());
+  const auto before = live()->fittedOutcome();
+  ASSERT_TRUE(before);
+  const vspring::QuadMesh& mesh = before->fit.mesh;
+  const std::vector<double> support = support_map(mesh, session().contours);  // core's, computed here
+  const double max_support = *std::max_element(support.begin(), support.end());
+  ASSERT_GT(max_support, 3.0);  // three orthogonal loops leave the octants unsupported
+
+  const SlicePlane start = w->coordinator()->plane();
+  key(*w, Qt::Key_N);
+  const SlicePlane& p = w->coordinator()->plane();
+  EXPECT_GT((p.normal() - start.normal()).norm() + (p.origin() - start.origin()).norm(), 1e-3);  // it moved
+  // The plane passes through a poorly supported part of the surface ...
+  const vspring::Points N = vspring::vertex_normals(mesh);
+  double best = 0, most_crossing = 1;
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
+    if (std::abs(p.distance(mesh.V.row(v).transpose())) < 1.0) {
+      const double s = support[static_cast<size_t>(v)];
+      best = std::max(best, s);
+      // ... and crosses it there: the surface normal at such a vertex lies (nearly) in the plane.
+      if (s > 0.8 * max_support) most_crossing = std::min(most_crossing, std::abs(p.normal().dot(N.row(v).transpose())));
+    }
+  EXPECT_GT(best, 0.8 * max_support) << "best support on the plane " << best << " mm, surface max " << max_support << " mm";
+  EXPECT_LT(most_crossing, 0.2);
+  // At an orientation none of the drawn planes has.
+  for (const Contour& c : session().contours) EXPECT_LT(std::abs(p.normal().dot(c.plane->normal)), std::cos(20 * M_PI / 180));
+  // The surface's outline is on that slice.
+  ASSERT_FALSE(live()->cut2D()->loops().empty());
+
+  // Draw along the outline's longest loop, a 60 % stretch: the unsupported area shrinks, and the panel says by how much.
+  const vspring::Points loop = live()->cut2D()->loops().front();
+  std::vector<Eigen::Vector2d> uv;
+  const Eigen::Index m = static_cast<Eigen::Index>(0.6 * loop.rows());
+  for (Eigen::Index i = 0; i < m; ++i) uv.push_back(p.to_plane(loop.row(i).transpose()));
+  drag_stroke(uv);
+  ASSERT_EQ(session().contours.size(), 4u);
+  ASSERT_TRUE(live()->waitForFit());
+  const auto after = live()->fittedOutcome();
+  ASSERT_TRUE(after);
+  EXPECT_LT(after->unsupported_mm2, before->unsupported_mm2);
+  EXPECT_NEAR(live()->lastUnsupportedChange(), after->unsupported_mm2 - before->unsupported_mm2, 1e-9);
+  EXPECT_TRUE(live()->panel()->changeLabel()->text().contains("reduced")) << live()->panel()->changeLabel()->text().toStdString();
+}
+
+TEST_F(LiveFitStudio, OutlinePixelsAreWhereTheMeshCutsThePlaneAndFollowIt) {
+  draw_three();
+  ASSERT_TRUE(live()->waitForFit());
+  const auto mesh = w->fittedMesh();
+  ASSERT_TRUE(mesh.has_value());
+  const vspring::TriMesh tri = vspring::triangulate(*mesh);
+  for (const Contour& c : session().contours) w->sessionModel()->setVisible(c.id, false);  // only the outline is coloured
+
+  SlicePlane plane = image_plane(volume().grid, Orientation::Axial, centre());
+  plane.tilt(0.35, -0.25);
+  for (int step = 0; step < 2; ++step) {
+    if (step == 1) plane.translate_along_normal(3.0);  // the outline follows the plane
+    w->coordinator()->setPlane(plane);
+    view()->centerOn(Eigen::Vector2d::Zero());
+    view()->renderNow();
+    const QImage img = view()->grabFramebuffer();
+    const SliceView& sv = view()->view();
+    ASSERT_EQ(img.width(), sv.width);
+    // The outline's pixels: its colour, which nothing else in the view has.
+    const QColor want = QColor::fromRgbF(kSurfaceCutColor[0], kSurfaceCutColor[1], kSurfaceCutColor[2]);
+    std::vector<Eigen::Vector2i> px;
+    vspring::Points world(0, 3);
+    std::vector<Eigen::Vector3d> pts;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) {
+        const QRgb c = img.pixel(x, y);
+        if (std::abs(qRed(c) - want.red()) <= 2 && std::abs(qGreen(c) - want.green()) <= 2 && std::abs(qBlue(c) - want.blue()) <= 2) {
+          px.emplace_back(x, y);
+          pts.push_back(plane.to_world(sv.screen_to_plane(Eigen::Vector2d(x + 0.5, y + 0.5))));
+        }
+      }
+    ASSERT_GT(px.size(), 100u) << "no outline drawn at step " << step;
+    world.resize(static_cast<Eigen::Index>(pts.size()), 3);
+    for (size_t i = 0; i < pts.size(); ++i) world.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+    // Every outline pixel is on the mesh (within 1.5 px) ...
+    const std::vector<double> d = vspring::point_surface_distances(tri, world);
+    const double worst = *std::max_element(d.begin(), d.end());
+    EXPECT_LT(worst, 1.5 * sv.mm_per_px) << "step " << step << ": an outline pixel is " << worst << " mm off the surface";
+    // ... and the mesh's cut (computed here, CGAL) is covered by outline pixels.
+    const vspring::Points cut = cut_loop(tri, plane.plane());
+    ASSERT_GT(cut.rows(), 10);
+    int covered = 0;
+    for (Eigen::Index i = 0; i < cut.rows(); ++i) {
+      const Eigen::Vector2d s = sv.plane_to_screen(plane.to_plane(cut.row(i).transpose()));
+      for (const auto& q : px)
+        if (std::abs(q.x() + 0.5 - s.x()) <= 2.0 && std::abs(q.y() + 0.5 - s.y()) <= 2.0) {
+          ++covered;
+          break;
+        }
+    }
+    EXPECT_GE(covered, static_cast<int>(0.98 * cut.rows())) << "step " << step << ": " << covered << " of " << cut.rows();
+  }
+  // Hidden with its checkbox.
+  live()->panel()->outlineBox()->setChecked(false);
+  EXPECT_FALSE(live()->cut2D()->actor()->GetVisibility());
+}
+
+TEST_F(LiveFitStudio, ContoursOnParallelSlicesOnlyWarnInThePanelNotInADialog) {
+  // Two contours on parallel axial slices 4 mm apart: a surface, and a warning.
+  for (double dz : {-2.0, 2.0}) {
+    SlicePlane p = image_plane(volume().grid, Orientation::Axial, centre());
+    p.translate_along_normal(dz);
+    w->coordinator()->setPlane(p);
+    view()->centerOn(Eigen::Vector2d::Zero());
+    settle();
+    std::vector<Eigen::Vector2d> uv;
+    for (int i = 0; i <= 120; ++i) {
+      const double t = (2 * M_PI - 6 * view()->view().mm_per_px / 12.0) * i / 120;
+      uv.emplace_back(12 * std::cos(t), 9 * std::sin(t));
+    }
+    drag_stroke(uv);
+  }
+  ASSERT_EQ(session().contours.size(), 2u);
+  ASSERT_TRUE(live()->waitForFit());
+  ASSERT_TRUE(w->fittedMesh().has_value());
+  const QLabel* warnings = live()->panel()->warningsLabel();
+  EXPECT_TRUE(warnings->text().contains("parallel")) << warnings->text().toStdString();
+  for (QWidget* top : QApplication::topLevelWidgets())
+    EXPECT_FALSE(qobject_cast<QMessageBox*>(top) && top->isVisible()) << "a dialog: " << top->objectName().toStdString();
+}
+
+TEST(StudioCommandLine, BenchmarkFitPrintsPreviewAndFinalTimes) {
+  QProcess p;
+  p.start(TRUSMESH_STUDIO, {"--benchmark-fit", "3", "--size", "1200x800"});
+  ASSERT_TRUE(p.waitForFinished(300000));
+  const QString out = p.readAllStandardOutput();
+  EXPECT_EQ(p.exitCode(), 0) << p.readAllStandardError().toStdString() << out.toStdString();
+  EXPECT_TRUE(out.contains("preview_ms: median")) << out.toStdString();
+  EXPECT_TRUE(out.contains("final_ms: median")) << out.toStdString();
+  QProcess q;
+  q.start(TRUSMESH_STUDIO, {"--benchmark-fit", "x"});
+  ASSERT_TRUE(q.waitForFinished(60000));
+  EXPECT_EQ(q.exitCode(), 2);
+}
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  if (::testing::GTEST_FLAG(list_tests)) return RUN_ALL_TESTS();  // test discovery at build time: no display
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication app(argc, argv);
+  g_tmp = std::make_unique<QTemporaryDir>();
+  QSettings::setDefaultFormat(QSettings::IniFormat);
+  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, g_tmp->path());
+  QApplication::setOrganizationName("trusmesh-test");
+  QApplication::setApplicationName("studio_fit_gui_test");
+  const int rc = RUN_ALL_TESTS();
+  g_tmp.reset();
+  return rc;
+}
