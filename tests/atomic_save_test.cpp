@@ -203,7 +203,8 @@ TEST_F(AtomicSave, FlushesTheFileBeforeTheRenameAndTheFolderAfter) {
   if (std::system("command -v strace >/dev/null 2>&1") != 0) GTEST_SKIP() << "strace is not installed";
   const fs::path target = dir / "out.ply";
   const fs::path trace = dir / "trace.txt";
-  const std::string cmd = "strace -f -o '" + trace.string() + "' -e trace=openat,fsync,rename,renameat,renameat2 '" +
+  // (LeakSanitizer cannot run under ptrace: off for the traced writer in the ASan build.)
+  const std::string cmd = "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=0\" strace -f -o '" + trace.string() + "' -e trace=openat,fsync,rename,renameat,renameat2 '" +
                           std::string(TRUSMESH_ATOMIC_WRITER) + "' '" + target.string() + "' 2 1 >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::istringstream lines(slurp(trace));

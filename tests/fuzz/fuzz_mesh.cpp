@@ -13,6 +13,7 @@
 #include "fuzz_common.h"
 #include "io/mesh_io.h"
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
