@@ -725,6 +725,9 @@ std::string checked_vtp_bytes(const std::string& path) {
     if (end == std::string_view::npos) break;
     std::uint64_t n = 0;
     const std::string_view value = xml.substr(eq + 2, end - eq - 2);
+    std::int64_t signed_n = 0;
+    if (parse_int(value, signed_n) && signed_n < 0)  // VTK 9.1 dereferences null on NumberOfPoints="-4" (fuzz_mesh_vtp)
+      throw bad(std::string(xml.substr(p + 1, eq - p - 1)) + "=" + std::string(value) + " is negative");
     if (!parse_int(value, n)) continue;  // not a count
     if (static_cast<double>(n) > capacity)
       throw bad(std::string(xml.substr(p + 1, eq - p - 1)) + "=" + std::string(value) + " cannot fit in " +
