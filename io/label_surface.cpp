@@ -1,6 +1,8 @@
 // io/label_surface.cpp — label map -> smoothed iso-surface (ITK + VTK).
 #include "io/label_surface.h"
 
+#include "io/iso_surface.h"
+
 #include <itkImage.h>
 #include <itkImageFileReader.h>
 #include <itkIdentityTransform.h>
@@ -11,19 +13,6 @@
 #include <itkResampleImageFilter.h>
 #include <itkSmoothingRecursiveGaussianImageFilter.h>
 
-#include <vtkCellArray.h>
-#include <vtkCleanPolyData.h>
-#include <vtkFloatArray.h>
-#include <vtkFlyingEdges3D.h>
-#include <vtkIdList.h>
-#include <vtkImageData.h>
-#include <vtkNew.h>
-#include <vtkPointData.h>
-#include <vtkPoints.h>
-#include <vtkPolyData.h>
-#include <vtkPolyDataConnectivityFilter.h>
-#include <vtkSmartPointer.h>
-#include <vtkTriangleFilter.h>
 
 #include <Eigen/Core>
 
@@ -31,6 +20,7 @@
 #include <cmath>
 #include <filesystem>
 #include <mutex>
+#include <stdexcept>
 #include <vector>
 
 namespace trusmesh::io {
@@ -107,17 +97,6 @@ Eigen::Matrix3d direction_of(const FloatImage* image) {
   return D;
 }
 
-double signed_volume(const vspring::TriMesh& m) {
-  double v6 = 0;
-  const Eigen::RowVector3d c = m.V.colwise().mean();
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-    const Eigen::Vector3d a = (m.V.row(m.F(f, 0)) - c).transpose(), b = (m.V.row(m.F(f, 1)) - c).transpose(),
-                          d = (m.V.row(m.F(f, 2)) - c).transpose();
-    v6 += a.dot(b.cross(d));
-  }
-  return v6 / 6.0;
-}
-
 }  // namespace
 
 double label_volume_mm3(const std::string& path) {
@@ -184,77 +163,19 @@ vspring::TriMesh label_surface(const std::string& path, double sigma, double vox
   }
   field->DisconnectPipeline();
 
-  // Iso-surface in index space of the grid (VTK spacing 1, origin 0).
-  const long nvox = static_cast<long>(grid_size[0] * grid_size[1] * grid_size[2]);
-  vtkNew<vtkImageData> vimg;
-  vimg->SetDimensions(static_cast<int>(grid_size[0]), static_cast<int>(grid_size[1]), static_cast<int>(grid_size[2]));
-  vimg->SetOrigin(0, 0, 0);
-  vimg->SetSpacing(1, 1, 1);
-  vtkNew<vtkFloatArray> scalars;
-  scalars->SetName("label");
-  scalars->SetNumberOfTuples(nvox);
-  std::copy(field->GetBufferPointer(), field->GetBufferPointer() + nvox, scalars->GetPointer(0));
-  vimg->GetPointData()->SetScalars(scalars);
-
-  vtkNew<vtkFlyingEdges3D> iso;
-  iso->SetInputData(vimg);
-  iso->SetValue(0, 0.5);
-  iso->ComputeNormalsOff();
-  iso->ComputeGradientsOff();
-  iso->ComputeScalarsOff();
-  vtkNew<vtkPolyDataConnectivityFilter> largest;
-  largest->SetInputConnection(iso->GetOutputPort());
-  largest->SetExtractionModeToLargestRegion();
-  vtkNew<vtkCleanPolyData> clean;
-  clean->SetInputConnection(largest->GetOutputPort());
-  clean->PointMergingOn();
-  clean->SetTolerance(0.0);
-  clean->ConvertLinesToPointsOff();
-  clean->ConvertPolysToLinesOff();
-  clean->ConvertStripsToPolysOff();
-  vtkNew<vtkTriangleFilter> tri;
-  tri->SetInputConnection(clean->GetOutputPort());
-  tri->PassVertsOff();
-  tri->PassLinesOff();
-  tri->Update();
-  vtkPolyData* poly = tri->GetOutput();
-  if (poly->GetNumberOfPolys() == 0) throw FileError(path, "no surface at level 0.5 after smoothing");
-
-  // Triangles, dropping degenerate ones; compact the used points.
-  std::vector<int> remap(static_cast<size_t>(poly->GetNumberOfPoints()), -1);
-  std::vector<Eigen::Vector3i> faces;
-  faces.reserve(static_cast<size_t>(poly->GetNumberOfPolys()));
-  std::vector<Eigen::Vector3d> verts;
-  vtkCellArray* polys = poly->GetPolys();
-  vtkNew<vtkIdList> ids;
-  const Eigen::Matrix3d M = D * voxel;  // grid index -> world offset
-  polys->InitTraversal();
-  while (polys->GetNextCell(ids)) {
-    if (ids->GetNumberOfIds() != 3) continue;
-    const vtkIdType a = ids->GetId(0), b = ids->GetId(1), c = ids->GetId(2);
-    if (a == b || b == c || a == c) continue;
-    Eigen::Vector3i f;
-    for (int k = 0; k < 3; ++k) {
-      const vtkIdType id = ids->GetId(k);
-      int& r = remap[static_cast<size_t>(id)];
-      if (r < 0) {
-        double q[3];
-        poly->GetPoint(id, q);
-        r = static_cast<int>(verts.size());
-        verts.push_back(grid_origin + M * Eigen::Vector3d(q[0], q[1], q[2]));
-      }
-      f(k) = r;
-    }
-    faces.push_back(f);
+  // The 0.5 level set of the smoothed label on that grid (io/iso_surface.h:
+  // largest component, merged points, outward).
+  VoxelGrid grid;
+  grid.origin = grid_origin;
+  grid.direction = D;
+  grid.spacing = Eigen::Vector3d::Constant(voxel);
+  for (int k = 0; k < 3; ++k) grid.size[k] = static_cast<int>(grid_size[k]);
+  const std::vector<float> values(field->GetBufferPointer(), field->GetBufferPointer() + grid.count());
+  try {
+    return iso_surface(grid, values, 0.5);
+  } catch (const std::invalid_argument&) {
+    throw FileError(path, "no surface at level 0.5 after smoothing");
   }
-  if (faces.empty()) throw FileError(path, "no surface at level 0.5 after smoothing");
-  vspring::TriMesh mesh;
-  mesh.V.resize(static_cast<Eigen::Index>(verts.size()), 3);
-  for (size_t i = 0; i < verts.size(); ++i) mesh.V.row(static_cast<Eigen::Index>(i)) = verts[i].transpose();
-  mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
-  for (size_t i = 0; i < faces.size(); ++i) mesh.F.row(static_cast<Eigen::Index>(i)) = faces[i].transpose();
-  if (signed_volume(mesh) < 0) mesh.F.col(1).swap(mesh.F.col(2));
-  return mesh;
 }
 
 }  // namespace trusmesh::io
