@@ -16,6 +16,7 @@ add_library(trusmesh_core
   # the studio's Qt-free models (plane, 2D camera, tools, contour list)
   slice_plane.cpp
   slice_view.cpp
+  plane_sampling.cpp
   window_level.cpp
   drawing_tool.cpp
   navigation_tool.cpp

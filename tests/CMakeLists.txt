@@ -25,6 +25,7 @@ trusmesh_test(shapes_test SOURCES shapes_test.cpp LIBS trusmesh_core)
 trusmesh_test(phantom_test SOURCES phantom_test.cpp LIBS trusmesh_core)
 trusmesh_test(slice_plane_test SOURCES slice_plane_test.cpp LIBS trusmesh_core)
 trusmesh_test(drawing_tool_test SOURCES drawing_tool_test.cpp LIBS trusmesh_core)
+trusmesh_test(plane_sampling_test SOURCES plane_sampling_test.cpp LIBS trusmesh_core)
 trusmesh_test(window_level_test SOURCES window_level_test.cpp LIBS trusmesh_core)
 trusmesh_test(contour_list_test SOURCES contour_list_test.cpp LIBS trusmesh_core)
 # --- io --------------------------------------------------------------------

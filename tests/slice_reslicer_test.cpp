@@ -1,8 +1,9 @@
-// The studio's reslicer (app/studio/slice_reslicer.h, vtkImageReslice fed in
-// index space): every output pixel equals Volume::sample at the world point
-// of that pixel, on random oblique planes of a volume whose direction matrix
-// is not the identity, with anisotropic spacing and a non-zero origin.
-// VTK only: runs headless.
+// The studio's reslicer (app/studio/slice_reslicer.h), both engines (its own
+// row sampler on VTK's thread pool, and vtkImageReslice fed in index space):
+// every output pixel equals Volume::sample at the world point of that pixel,
+// on random oblique planes of a volume whose direction matrix is not the
+// identity, with anisotropic spacing and a non-zero origin; and the two
+// engines agree with each other. VTK only: runs headless.
 #include "app/studio/slice_reslicer.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 
 using namespace trusmesh;
 using trusmesh::studio::SliceReslicer;
+using Engine = trusmesh::studio::SliceReslicer::Engine;
 
 namespace {
 
@@ -45,10 +47,10 @@ SlicePlane random_plane(const Volume& v, std::mt19937& rng) {
 
 // Index coordinates closer than this to the voxel-centre box's faces are
 // skipped: there inside/outside is decided by rounding.
-bool near_border(const Volume& v, const Eigen::Vector3d& world) {
+bool near_border(const Volume& v, const Eigen::Vector3d& world, double band = 1e-6) {
   const Eigen::Vector3d c = v.world_to_index(world);
   for (int a = 0; a < 3; ++a)
-    if (std::abs(c[a]) < 1e-6 || std::abs(c[a] - (v.grid.size[a] - 1)) < 1e-6) return true;
+    if (std::abs(c[a]) < band || std::abs(c[a] - (v.grid.size[a] - 1)) < band) return true;
   return false;
 }
 
@@ -77,11 +79,13 @@ Compared compare(const Volume& v, const SlicePlane& plane, const SliceGrid& grid
   return r;
 }
 
+class SliceReslicerEngines : public ::testing::TestWithParam<Engine> {};
+
 }  // namespace
 
-TEST(SliceReslicer, MatchesVolumeSampleOnRandomObliquePlanes) {
+TEST_P(SliceReslicerEngines, MatchesVolumeSampleOnRandomObliquePlanes) {
   auto v = test_volume(41, 37, 29, 1);
-  SliceReslicer r;
+  SliceReslicer r(GetParam());
   r.set_volume(v);
   std::mt19937 rng(5);
   for (int t = 0; t < 12; ++t) {
@@ -99,9 +103,9 @@ TEST(SliceReslicer, MatchesVolumeSampleOnRandomObliquePlanes) {
   }
 }
 
-TEST(SliceReslicer, MatchesOnTheImagePlanesToo) {
+TEST_P(SliceReslicerEngines, MatchesOnTheImagePlanesToo) {
   auto v = test_volume(30, 20, 10, 2);
-  SliceReslicer r;
+  SliceReslicer r(GetParam());
   r.set_volume(v);
   for (Orientation o : {Orientation::Axial, Orientation::Sagittal, Orientation::Coronal}) {
     // Half a voxel off the centre so that no sample falls on a voxel face.
@@ -119,9 +123,9 @@ TEST(SliceReslicer, MatchesOnTheImagePlanesToo) {
   }
 }
 
-TEST(SliceReslicer, OutputGeometryIsThePlaneGrid) {
+TEST_P(SliceReslicerEngines, OutputGeometryIsThePlaneGrid) {
   auto v = test_volume(10, 10, 10, 3);
-  SliceReslicer r;
+  SliceReslicer r(GetParam());
   r.set_volume(v);
   SliceGrid grid;
   grid.width = 7;
@@ -142,4 +146,51 @@ TEST(SliceReslicer, OutputGeometryIsThePlaneGrid) {
   EXPECT_EQ(ext[5], 0);
   r.set_volume(nullptr);
   EXPECT_EQ(r.reslice(SlicePlane(), grid), nullptr);
+}
+
+INSTANTIATE_TEST_SUITE_P(Engines, SliceReslicerEngines, ::testing::Values(Engine::Rows, Engine::VtkImageReslice),
+                         [](const ::testing::TestParamInfo<Engine>& i) {
+                           return i.param == Engine::Rows ? std::string("Rows") : std::string("VtkImageReslice");
+                         });
+
+// The row sampler against vtkImageReslice itself, pixel by pixel, on a
+// screen-sized grid that reaches past the volume (rows start and end outside),
+// and after the grid changes size (the output is reallocated).
+TEST(SliceReslicer, RowEngineEqualsVtkImageReslice) {
+  auto v = test_volume(64, 48, 40, 4);
+  SliceReslicer rows(Engine::Rows), vtk(Engine::VtkImageReslice);
+  rows.set_volume(v);
+  vtk.set_volume(v);
+  std::mt19937 rng(17);
+  for (int t = 0; t < 8; ++t) {
+    const SlicePlane plane = random_plane(*v, rng);
+    SliceGrid grid;
+    grid.width = 300 + 37 * t;
+    grid.height = 200 + 23 * t;
+    grid.spacing = 0.15;
+    grid.origin = -0.5 * grid.spacing * Eigen::Vector2d(grid.width, grid.height);
+    rows.reslice(plane, grid);
+    vtk.reslice(plane, grid);
+    const float* a = rows.values();
+    const float* b = vtk.values();
+    int both = 0, differ = 0;
+    double max_error = 0;
+    for (int j = 0; j < grid.height; ++j)
+      for (int i = 0; i < grid.width; ++i) {
+        const size_t n = static_cast<size_t>(j) * grid.width + i;
+        if (std::isnan(a[n]) != std::isnan(b[n])) {
+          // Allowed only on the box's faces: Volume::sample (and so the row
+          // engine) lets points 1e-6 voxel outside in, vtkImageReslice's
+          // interpolator 2^-17 (7.6e-6) voxel.
+          if (!near_border(*v, plane.to_world(grid.point(i, j)), 1e-5)) ++differ;
+          continue;
+        }
+        if (std::isnan(a[n])) continue;
+        ++both;
+        max_error = std::max(max_error, static_cast<double>(std::abs(a[n] - b[n])));
+      }
+    EXPECT_GT(both, 5000) << "plane " << t;
+    EXPECT_EQ(differ, 0) << "plane " << t << ": inside/outside differs off the faces";
+    EXPECT_LT(max_error, 1e-3) << "plane " << t;
+  }
 }

@@ -1,10 +1,13 @@
 #include "app/studio/slice_reslicer.h"
 
+#include "core/plane_sampling.h"
+
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
 #include <vtkImageReslice.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPointData.h>
+#include <vtkSMPTools.h>
 
 #include <chrono>
 #include <limits>
@@ -25,7 +28,13 @@ vtkSmartPointer<vtkImageData> index_space_image(const Volume& volume) {
   return image;
 }
 
-SliceReslicer::SliceReslicer() {
+void apply_window_level(const WindowLevel& wl, const float* values, std::size_t n, std::uint8_t* out) {
+  vtkSMPTools::For(0, static_cast<vtkIdType>(n), 1 << 15, [&](vtkIdType a, vtkIdType b) {
+    wl.apply(values + a, static_cast<std::size_t>(b - a), out + a);
+  });
+}
+
+SliceReslicer::SliceReslicer(Engine engine) : engine_(engine) {
   reslice_->SetInterpolationModeToLinear();
   reslice_->SetOutputDimensionality(2);
   reslice_->SetResliceAxes(axes_);
@@ -40,7 +49,7 @@ SliceReslicer::~SliceReslicer() = default;
 void SliceReslicer::set_volume(std::shared_ptr<const Volume> volume) {
   volume_ = std::move(volume);
   has_output_ = false;
-  if (volume_) {
+  if (volume_ && engine_ == Engine::VtkImageReslice) {
     input_ = index_space_image(*volume_);
     reslice_->SetInputData(input_);
   } else {
@@ -52,6 +61,28 @@ void SliceReslicer::set_volume(std::shared_ptr<const Volume> volume) {
 vtkImageData* SliceReslicer::reslice(const SlicePlane& plane, const SliceGrid& grid) {
   if (!volume_) return nullptr;
   const auto t0 = std::chrono::steady_clock::now();
+  if (engine_ == Engine::Rows) {
+    if (!output_) output_ = vtkSmartPointer<vtkImageData>::New();
+    int ext[6];
+    output_->GetExtent(ext);
+    if (!output_->GetPointData()->GetScalars() || ext[1] != grid.width - 1 || ext[3] != grid.height - 1 ||
+        ext[4] != 0 || ext[5] != 0) {
+      output_->SetExtent(0, grid.width - 1, 0, grid.height - 1, 0, 0);
+      output_->AllocateScalars(VTK_FLOAT, 1);
+    }
+    output_->SetOrigin(grid.origin.x(), grid.origin.y(), 0.0);
+    output_->SetSpacing(grid.spacing, grid.spacing, 1.0);
+    float* out = static_cast<float*>(output_->GetScalarPointer());
+    const Volume& volume = *volume_;
+    // Rows are independent; a few rows per task keeps the pool's overhead small.
+    vtkSMPTools::For(0, grid.height, 16, [&](vtkIdType j0, vtkIdType j1) {
+      sample_plane_rows(volume, plane, grid, static_cast<int>(j0), static_cast<int>(j1), out);
+    });
+    output_->Modified();
+    has_output_ = true;
+    last_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return output_;
+  }
   const Eigen::Matrix4d m = plane_to_index(volume_->grid, plane);
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) axes_->SetElement(r, c, m(r, c));
@@ -66,11 +97,14 @@ vtkImageData* SliceReslicer::reslice(const SlicePlane& plane, const SliceGrid& g
   return reslice_->GetOutput();
 }
 
-vtkImageData* SliceReslicer::output() const { return has_output_ ? reslice_->GetOutput() : nullptr; }
+vtkImageData* SliceReslicer::output() const {
+  if (!has_output_) return nullptr;
+  return engine_ == Engine::Rows ? output_.GetPointer() : reslice_->GetOutput();
+}
 
 const float* SliceReslicer::values() const {
-  if (!has_output_) return nullptr;
-  return static_cast<const float*>(reslice_->GetOutput()->GetScalarPointer());
+  vtkImageData* out = output();
+  return out ? static_cast<const float*>(out->GetScalarPointer()) : nullptr;
 }
 
 }  // namespace trusmesh::studio

@@ -375,7 +375,8 @@ void SliceViewWidget::updateGrey() {
   }
   grey_->SetOrigin(g.origin.x(), g.origin.y(), 0);
   grey_->SetSpacing(g.spacing, g.spacing, 1);
-  coord_->windowLevel().apply(v, static_cast<std::size_t>(g.width) * g.height, static_cast<std::uint8_t*>(grey_->GetScalarPointer()));
+  apply_window_level(coord_->windowLevel(), v, static_cast<std::size_t>(g.width) * g.height,
+                     static_cast<std::uint8_t*>(grey_->GetScalarPointer()));
   grey_->Modified();
 }
 
