@@ -7,6 +7,9 @@
 #include "app/studio/live_fit.h"
 #include "app/studio/main_window.h"
 #include "app/studio/recovery.h"
+#include "app/studio/render_setup.h"
+#include "app/studio/slice_view_widget.h"
+#include "app/studio/volume_view_widget.h"
 #include "core/contour_list.h"
 #include "core/guidance.h"
 #include "core/mesh_check.h"
@@ -22,6 +25,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QPushButton>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QMessageBox>
 #include <QProcess>
@@ -35,11 +39,13 @@
 
 #include <vtkActor.h>
 #include <vtkPolyData.h>
+#include <vtkRenderWindow.h>
 #include <vtkScalarBarActor.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <memory>
 #include <random>
 
@@ -428,6 +434,110 @@ TEST_F(LiveFitStudio, ContoursOnParallelSlicesOnlyWarnInThePanelNotInADialog) {
   EXPECT_TRUE(warnings->text().contains("parallel")) << warnings->text().toStdString();
   for (QWidget* top : QApplication::topLevelWidgets())
     EXPECT_FALSE(qobject_cast<QMessageBox*>(top) && top->isVisible()) << "a dialog: " << top->objectName().toStdString();
+}
+
+// The end of a stroke and its warm preview share one frame: the views hold
+// the edit's render for about a fit's time, and the preview's render shows
+// both. (When the machine is too slow for the fit to arrive within the hold,
+// the edit renders first: at most two frames, never more.)
+TEST_F(LiveFitStudio, AStrokeAndItsPreviewAreRenderedInOneFrame) {
+  draw_three();
+  ASSERT_TRUE(live()->waitForFit());
+  settle(100);
+  int slice_at_edit = -1, volume_at_edit = -1, slice_at_first = -1, volume_at_first = -1;
+  double first_delivered_ms = -1, first_worker_ms = -1;
+  auto c1 = QObject::connect(w->sessionModel(), &SessionModel::contoursChanged, w.get(), [&] {
+    slice_at_edit = view()->renderCount();
+    volume_at_edit = w->volumeView()->renderCount();
+  });
+  auto c2 = QObject::connect(live(), &LiveFit::surfaceShown, w.get(), [&](bool) {
+    if (slice_at_first >= 0) return;  // only the first result of the edit
+    slice_at_first = view()->renderCount();
+    volume_at_first = w->volumeView()->renderCount();
+    first_delivered_ms = live()->lastDeliveredMs();
+    first_worker_ms = live()->shown()->worker_ms;
+  });
+  // A fourth stroke, an open arc on an oblique plane through the centre.
+  SlicePlane p = image_plane(volume().grid, Orientation::Axial, centre());
+  p.tilt(0.4, 0.25);
+  w->coordinator()->setPlane(p);
+  view()->centerOn(Eigen::Vector2d::Zero());
+  settle(200);
+  std::vector<Eigen::Vector2d> arc;
+  for (int i = 0; i <= 60; ++i) arc.emplace_back(9 * std::cos(M_PI * i / 60), 7 * std::sin(M_PI * i / 60));
+  drag_stroke(arc);
+  ASSERT_TRUE(live()->waitForFit());
+  QObject::disconnect(c1);
+  QObject::disconnect(c2);
+  ASSERT_EQ(session().contours.size(), 4u);
+  ASSERT_GE(slice_at_edit, 0);
+  ASSERT_GE(slice_at_first, 0) << "no fit result was shown";
+  EXPECT_GT(live()->lastHoldMs(), 0);
+  // renderCount counts renderNow(): the first result's apply renders each view once.
+  const int slice_frames = slice_at_first - slice_at_edit, volume_frames = volume_at_first - volume_at_edit;
+  EXPECT_EQ(live()->lastHoldMs(), LiveFit::kEditHoldMs);
+  // The worker starts at the edit: a result computed well within the hold
+  // reaches the idle GUI thread before the hold ends.
+  if (first_worker_ms < 0.8 * LiveFit::kEditHoldMs) {
+    EXPECT_EQ(slice_frames, 1) << "the fit took " << first_worker_ms << " ms, its result came after "
+                               << first_delivered_ms << " ms: the 2D view rendered the edit separately";
+    EXPECT_EQ(volume_frames, 1) << "the fit took " << first_worker_ms << " ms, its result came after "
+                                << first_delivered_ms << " ms: the 3D view rendered the edit separately";
+  } else {
+    std::cout << "[ note ] the first fit took " << first_worker_ms << " ms, too close to the hold of "
+              << LiveFit::kEditHoldMs << " ms: only the bound of two frames is checked\n";
+  }
+  EXPECT_LE(slice_frames, 2);
+  EXPECT_LE(volume_frames, 2);
+}
+
+// A hold defers a render, never drops it: a render requested during a hold
+// of 150 ms happens, and not before the hold ends.
+TEST_F(LiveFitStudio, AHeldRenderHappensWhenTheHoldEnds) {
+  ASSERT_TRUE(live()->waitForFit());
+  settle(100);
+  for (int which = 0; which < 2; ++which) {
+    const bool slice = which == 0;
+    const int before = slice ? view()->renderCount() : w->volumeView()->renderCount();
+    QElapsedTimer t;
+    t.start();
+    if (slice) {
+      view()->holdRendering(150);
+      view()->scheduleRender();
+    } else {
+      w->volumeView()->holdRendering(150);
+      w->volumeView()->scheduleRender();
+    }
+    qint64 rendered_at = -1;
+    while (t.elapsed() < 5000) {
+      QApplication::processEvents(QEventLoop::AllEvents, 5);
+      const int now = slice ? view()->renderCount() : w->volumeView()->renderCount();
+      if (now != before) {
+        rendered_at = t.elapsed();
+        EXPECT_EQ(now, before + 1) << (slice ? "2D" : "3D");
+        break;
+      }
+    }
+    ASSERT_GE(rendered_at, 0) << (slice ? "2D" : "3D") << " view: the held render never happened";
+    EXPECT_GE(rendered_at, 140) << (slice ? "2D" : "3D") << " view rendered during the hold";  // QTimer may fire ~5 % early
+  }
+}
+
+// Software OpenGL (the test X server's llvmpipe) renders without
+// multisampling, which would double every frame's cost there; the renderer
+// names are recognised.
+TEST_F(LiveFitStudio, NoMultisamplingOnSoftwareOpenGL) {
+  EXPECT_TRUE(is_software_renderer("llvmpipe (LLVM 15.0.6, 256 bits)"));
+  EXPECT_TRUE(is_software_renderer("Software Rasterizer"));
+  EXPECT_TRUE(is_software_renderer("softpipe"));
+  EXPECT_FALSE(is_software_renderer("NVIDIA GeForce RTX 3060/PCIe/SSE2"));
+  EXPECT_FALSE(is_software_renderer("AMD Radeon Pro W6800 (radeonsi, navi21, LLVM 15.0.6, DRM 3.49)"));
+  EXPECT_FALSE(is_software_renderer("Mesa Intel(R) UHD Graphics 620 (KBL GT2)"));
+  const GlRenderer& gl = gl_renderer();
+  ASSERT_FALSE(gl.name.empty()) << "no OpenGL context";
+  if (!gl.software) GTEST_SKIP() << "a hardware renderer (" << gl.name << "): VTK's default multisampling is kept";
+  EXPECT_EQ(view()->renderWindow()->GetMultiSamples(), 0) << gl.name;
+  EXPECT_EQ(w->volumeView()->renderWindow()->GetMultiSamples(), 0) << gl.name;
 }
 
 TEST(StudioCommandLine, BenchmarkFitPrintsPreviewAndFinalTimes) {

@@ -27,6 +27,7 @@ add_library(trusmesh_studio STATIC
   export_actions.cpp
   main_window.cpp
   recovery.cpp
+  render_setup.cpp
   session_model.cpp
   slice_coordinator.cpp
   slice_view_widget.cpp

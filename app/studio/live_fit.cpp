@@ -10,6 +10,7 @@
 #include <QSlider>
 #include <QThread>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -73,6 +74,15 @@ void LiveFit::sessionChanged() {
   if (worker_->isLatestInput(s)) return;  // e.g. a contour shown or hidden: nothing to re-fit
   worker_->request(s);
   panel_->showFitting();
+  // Both views would render the edit now and again with the preview a fit
+  // later (each render of both ~40 ms in software GL, and a result arriving
+  // during a render waits for it): hold them until the first result renders
+  // both (apply() -> renderNow() ends the hold), at most kEditHoldMs, so that
+  // one frame shows the new contour with its surface. A fit slower than that
+  // lets the edit show first.
+  hold_ms_ = kEditHoldMs;
+  slice_->holdRendering(hold_ms_);
+  volume_->holdRendering(hold_ms_);
 }
 
 std::shared_ptr<const FitOutcome> LiveFit::fittedOutcome() const {

@@ -69,6 +69,10 @@ class LiveFit : public QObject {
   double lastApplyMs() const { return apply_ms_; }
   /// Edit -> the last result reached the GUI thread (before lastApplyMs()), ms.
   double lastDeliveredMs() const { return delivered_ms_; }
+  /// How long the last edit held the views' rendering for its first result, ms.
+  int lastHoldMs() const { return hold_ms_; }
+  /// The longest an edit holds the views' rendering for its first fit result.
+  static constexpr int kEditHoldMs = 100;
   /// Change of the unsupported area (mm^2) between the last two final fits
   /// (negative: the last change reduced it); NaN if there was no previous fit.
   double lastUnsupportedChange() const { return unsupported_change_; }
@@ -96,6 +100,7 @@ class LiveFit : public QObject {
   std::shared_ptr<const FitOutcome> previous_final_;
   std::optional<NextPlane> next_;
   double preview_ms_ = 0, final_ms_ = 0, apply_ms_ = 0, delivered_ms_ = 0;
+  int hold_ms_ = 0;
   double unsupported_change_;
 };
 

@@ -1,12 +1,13 @@
 // trusmesh-studio [IMAGE | SESSION.json] [--session SESSION.json] [--screenshot FILE.png]
 //                 [--benchmark-reslice N] [--benchmark-fit N] [--size WxH]
-//                 [--import-markups FILE.mrk.json] [--recovery ask|restore|discard]
+//                 [--import-markups FILE.mrk.json] [--recovery ask|restore|discard] [--multisamples N]
 #include "app/studio/benchmark.h"
 #include "app/studio/fit_benchmark.h"
 #include "app/studio/live_fit.h"
 #include "app/studio/main_window.h"
 #include "app/studio/export_actions.h"
 #include "app/studio/recovery.h"
+#include "app/studio/render_setup.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -52,6 +53,11 @@ int main(int argc, char** argv) {
                                    "print the times to the warm preview and the cold fit on screen, exit",
                                    "N");
   cli.addOption(bench_fit_opt);
+  QCommandLineOption msaa_opt("multisamples",
+                              "multisample anti-aliasing of the views: N samples, or auto (default: off on software "
+                              "OpenGL such as Mesa llvmpipe, where it doubles the cost of a frame; VTK's default on a GPU)",
+                              "N|auto", "auto");
+  cli.addOption(msaa_opt);
   cli.process(app);
 
   const QStringList args = cli.positionalArguments();
@@ -94,6 +100,16 @@ int main(int argc, char** argv) {
     }
   }
   const bool batch = !shot.isEmpty() || bench > 0 || bench_fit > 0;
+  {
+    const QString m = cli.value(msaa_opt);
+    bool ok = m == "auto";
+    const int samples = ok ? -1 : m.toInt(&ok);
+    if (!ok || samples > 16 || (m != "auto" && samples < 0)) {
+      std::fprintf(stderr, "error: --multisamples: expected auto or 0-16, got '%s'\n", m.toLocal8Bit().constData());
+      return 2;
+    }
+    trusmesh::studio::configure_multisampling(samples);
+  }
 
   MainWindow window;
   window.setBatchMode(batch);

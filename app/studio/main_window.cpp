@@ -2,6 +2,7 @@
 
 #include "app/studio/export_actions.h"
 #include "app/studio/recovery.h"
+#include "app/studio/render_setup.h"
 #include "app/studio/live_fit.h"
 #include "core/contour_list.h"
 #include "io/session_json.h"
@@ -41,6 +42,7 @@ const char* kRecentKey = "recent";
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setObjectName("trusmeshStudio");
+  configure_multisampling();  // before the first view (no-op if main() chose already)
   slice_ = new SliceViewWidget(&coord_, &model_, this);
   slice_->setObjectName("sliceView");
   volume_ = new VolumeViewWidget(&coord_, &model_, this);

@@ -155,9 +155,25 @@ void SliceViewWidget::request(unsigned what) {
   dirty_ |= what;
   if (scheduled_) return;
   scheduled_ = true;
-  QTimer::singleShot(0, this, [this] {
-    if (scheduled_) renderNow();
-  });
+  QTimer::singleShot(0, this, [this] { renderWhenDue(); });
+}
+
+void SliceViewWidget::renderWhenDue() {
+  if (!scheduled_) return;  // rendered meanwhile
+  if (const int left = holdLeft(); left > 0) {
+    QTimer::singleShot(left, this, [this] { renderWhenDue(); });
+    return;
+  }
+  renderNow();
+}
+
+void SliceViewWidget::holdRendering(int ms) {
+  hold_.start();
+  hold_ms_ = ms;
+}
+
+int SliceViewWidget::holdLeft() const {
+  return hold_ms_ > 0 && hold_.isValid() ? static_cast<int>(hold_ms_ - hold_.elapsed()) : 0;
 }
 
 void SliceViewWidget::resizeEvent(QResizeEvent* e) {
@@ -335,6 +351,8 @@ WindowLevel SliceViewWidget::autoWindowLevel() const {
 
 void SliceViewWidget::renderNow() {
   scheduled_ = false;
+  hold_ms_ = 0;
+  ++render_count_;
   const auto volume = coord_->volume();
   if (volume && fit_pending_ && view_.width > 1 && view_.height > 1) {
     view_.fit(plane_box_intersection(volume->grid, coord_->plane()));

@@ -18,6 +18,7 @@
 #include "core/slice_view.h"
 #include "core/window_level.h"
 
+#include <QElapsedTimer>
 #include <QVTKOpenGLNativeWidget.h>
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
@@ -63,6 +64,12 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
   void renderNow();
   /// Renders soon (after others add their own overlay actors to renderer()).
   void scheduleRender() { request(kOverlay); }
+  /// Defers scheduled renders by up to `ms` from now: a result that renders
+  /// anyway (the live fit's) is on its way, so one frame shows both.
+  /// renderNow() ends the hold.
+  void holdRendering(int ms);
+  /// How many times renderNow() has run (tests, benchmarks).
+  int renderCount() const { return render_count_; }
   /// The 2D renderer: plane coordinates (mm), image at z = 0, overlays at z = 0.5.
   vtkRenderer* renderer() const { return renderer_.Get(); }
   /// The samples currently shown (grid pixels, NaN outside) and their grid.
@@ -89,6 +96,8 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
  private:
   enum Dirty : unsigned { kReslice = 1, kGrey = 2, kOverlay = 4 };
   void request(unsigned what);
+  void renderWhenDue();  // a scheduled render: now, or when the hold ends
+  int holdLeft() const;
   void onPress(QMouseEvent* e);
   void onMove(QMouseEvent* e);
   void onRelease(QMouseEvent* e);
@@ -114,6 +123,9 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
   Qt::MouseButton active_button_ = Qt::NoButton;
   unsigned dirty_ = kReslice | kGrey | kOverlay;
   bool scheduled_ = false;
+  QElapsedTimer hold_;  // holdRendering(): since when, for how long
+  int hold_ms_ = 0;
+  int render_count_ = 0;
   bool fit_pending_ = true;
   double last_update_ms_ = 0;
   std::optional<Eigen::Vector2d> last_cursor_;

@@ -182,7 +182,17 @@ void VolumeViewWidget::request(unsigned what) {
       ++throttled_;
     }
   }
-  timer_->start(delay);
+  timer_->start(std::max(delay, holdLeft()));
+}
+
+void VolumeViewWidget::holdRendering(int ms) {
+  hold_.start();
+  hold_ms_ = ms;
+  if (timer_->isActive()) timer_->start(std::max(timer_->remainingTime(), ms));
+}
+
+int VolumeViewWidget::holdLeft() const {
+  return hold_ms_ > 0 && hold_.isValid() ? std::max(0, static_cast<int>(hold_ms_ - hold_.elapsed())) : 0;
 }
 
 void VolumeViewWidget::resetCamera() {
@@ -193,6 +203,8 @@ void VolumeViewWidget::resetCamera() {
 void VolumeViewWidget::renderNow() {
   timer_->stop();
   scheduled_ = false;
+  hold_ms_ = 0;
+  ++render_count_;
   const auto t0 = std::chrono::steady_clock::now();
   const bool timed = dirty_ & (kSlice | kColor);
   if (dirty_ & kVolume) updateVolume();

@@ -40,6 +40,12 @@ class VolumeViewWidget : public QVTKOpenGLNativeWidget {
   /// Renders soon (throttled while dragging), e.g. after a change to an actor
   /// that another part added to renderer().
   void scheduleRender() { request(0); }
+  /// Defers scheduled renders by up to `ms` from now: a result that renders
+  /// anyway (the live fit's) is on its way, so one frame shows both.
+  /// renderNow() ends the hold.
+  void holdRendering(int ms);
+  /// How many times renderNow() has run (tests, benchmarks).
+  int renderCount() const { return render_count_; }
   /// The 3D renderer (world mm).
   vtkRenderer* renderer() const { return renderer_.Get(); }
   /// Time of the last slice reslice + colour mapping, ms.
@@ -69,6 +75,10 @@ class VolumeViewWidget : public QVTKOpenGLNativeWidget {
   bool camera_pending_ = true;
   QTimer* timer_;
   QElapsedTimer since_render_;
+  QElapsedTimer hold_;  // holdRendering(): since when, for how long
+  int hold_ms_ = 0;
+  int render_count_ = 0;
+  int holdLeft() const;
   int throttled_ = 0;
   double last_update_ms_ = 0;
 
