@@ -11,6 +11,10 @@ namespace {
 // The index interval [lo, hi] (real) of pixel i along a row where
 // p + i * d stays in [a, b]; narrows lo/hi.
 void narrow(double p, double d, double a, double b, double& lo, double& hi) {
+  if (a > b) {  // an axis too short for the range (e.g. one voxel thick: no interior)
+    hi = lo - 1;
+    return;
+  }
   if (d == 0) {
     if (!(p >= a && p <= b)) hi = lo - 1;
     return;

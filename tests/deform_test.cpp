@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <Eigen/Geometry>
 #include <cmath>
 
@@ -219,6 +221,36 @@ TEST(Fit, ObserverCanCancel) {
   };
   EXPECT_THROW(fit_contours(three_circles({0, 0, 0}, 10), o), Cancelled);
   EXPECT_EQ(calls, 5);
+}
+
+// The observer sees the placed template M0 as iteration 0 before the
+// iterations move it, then every iteration, counted across levels.
+TEST(Fit, ObserverSeesTheTemplateFirstThenEveryIteration) {
+  FitOptions o;
+  std::vector<std::pair<int, int>> calls;
+  QuadMesh first, last;
+  o.observer = [&](int level, int iteration, const QuadMesh& m) {
+    if (calls.empty()) first = m;
+    last = m;
+    calls.emplace_back(level, iteration);
+    return true;
+  };
+  const FitResult r = fit_contours(three_circles({0, 0, 0}, 10), o);
+  ASSERT_GE(calls.size(), 2u);
+  EXPECT_EQ(calls.front().second, 0) << "the first call is M0";
+  for (size_t i = 1; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].second, calls[i - 1].second + 1) << "call " << i;
+    EXPECT_GE(calls[i].first, calls[i - 1].first) << "levels only go up";
+  }
+  EXPECT_EQ(calls.back().first, o.levels);
+  EXPECT_EQ(calls.back().second, r.report.iterations);
+  // M0 is a closed quad sphere, the last call the final surface.
+  EXPECT_TRUE(mesh_stats(first).watertight());
+  EXPECT_EQ(mesh_stats(first).euler, 2);
+  ASSERT_EQ(last.V.rows(), r.mesh.V.rows());
+  EXPECT_LT((last.V - r.mesh.V).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT(std::abs(mesh_stats(first).signed_volume_mm3 - mesh_stats(r.mesh).signed_volume_mm3), 1.0)
+      << "the fit moved the template";
 }
 
 TEST(Solver, WarmStartsFromTheLastResult) {

@@ -4,6 +4,7 @@
 // `trusmesh fit` on the saved session; undo/redo of contours and of fit
 // settings re-fit; "next plane" (N) crosses the least-supported region; the
 // surface's outline in the 2D view lies where the mesh cuts the plane.
+#include "app/studio/fit_worker.h"
 #include "app/studio/live_fit.h"
 #include "app/studio/main_window.h"
 #include "app/studio/recovery.h"
@@ -538,6 +539,89 @@ TEST_F(LiveFitStudio, NoMultisamplingOnSoftwareOpenGL) {
   if (!gl.software) GTEST_SKIP() << "a hardware renderer (" << gl.name << "): VTK's default multisampling is kept";
   EXPECT_EQ(view()->renderWindow()->GetMultiSamples(), 0) << gl.name;
   EXPECT_EQ(w->volumeView()->renderWindow()->GetMultiSamples(), 0) << gl.name;
+}
+
+// The convergence recorder keeps M0, at most its budget, evenly spread, and
+// ends with the final surface.
+TEST(ConvergenceRecorder, KeepsTheTemplateAnEvenSpreadAndTheFinalSurface) {
+  for (int offers : {1, 10, 47, 48, 49, 100, 333, 1000}) {
+    ConvergenceRecorder rec(16);
+    for (int i = 0; i < offers; ++i) {
+      vspring::QuadMesh m;
+      m.V = vspring::Points::Constant(1, 3, i);  // the offer's index, to read back
+      rec.offer(m);
+    }
+    vspring::QuadMesh final_mesh;
+    final_mesh.V = vspring::Points::Constant(1, 3, -1);
+    const auto frames = rec.finish(final_mesh);
+    ASSERT_LE(frames.size(), 16u) << offers;
+    ASSERT_GE(frames.size(), std::min<size_t>(static_cast<size_t>(offers) + 1, 8u)) << offers;
+    EXPECT_EQ(frames.front().V(0, 0), 0) << offers << ": M0 first";
+    EXPECT_EQ(frames.back().V(0, 0), -1) << offers << ": the final surface last";
+    // Between them, offers at one stride.
+    std::vector<double> idx;
+    for (size_t k = 0; k + 1 < frames.size(); ++k) idx.push_back(frames[k].V(0, 0));
+    for (size_t k = 2; k < idx.size(); ++k) EXPECT_EQ(idx[k] - idx[k - 1], idx[1] - idx[0]) << offers;
+    if (idx.size() > 1) {
+      EXPECT_GT(idx.back(), offers / 2) << offers << ": frames reach the last half";
+    }
+  }
+}
+
+// Fig. 14c of the seed: the Fit panel's button replays the cold fit from the
+// placed template M0 to the fitted surface Mf in the 3D view, then shows the
+// surface with its support colours again.
+TEST_F(LiveFitStudio, ConvergenceReplaysFromTheTemplateToTheSurface) {
+  draw_three();
+  ASSERT_TRUE(live()->waitForFit());
+  const auto shown = live()->shown();
+  ASSERT_TRUE(shown && shown->ok());
+  const auto& frames = shown->convergence;
+  ASSERT_GE(frames.size(), 10u);
+  EXPECT_LE(frames.size(), static_cast<size_t>(kMaxConvergenceFrames));
+  // M0 is a closed quad sphere; the last frame is the surface itself.
+  EXPECT_EQ(vspring::mesh_stats(frames.front()).euler, 2);
+  ASSERT_EQ(frames.back().V.rows(), shown->fit.mesh.V.rows());
+  EXPECT_EQ((frames.back().V - shown->fit.mesh.V).cwiseAbs().maxCoeff(), 0.0);
+  QPushButton* button = live()->panel()->convergenceButton();
+  ASSERT_TRUE(button->isEnabled());
+
+  std::vector<int> seen;
+  std::vector<vtkIdType> points;
+  auto c = QObject::connect(live(), &LiveFit::convergenceFrameShown, w.get(), [&](int index, int) {
+    seen.push_back(index);
+    points.push_back(live()->surface3D()->polyData()->GetNumberOfPoints());
+  });
+  QTest::mouseClick(button, Qt::LeftButton);
+  ASSERT_TRUE(live()->playingConvergence());
+  EXPECT_EQ(button->text().toStdString(), "Stop convergence");
+  // Frame 0 is M0, in the 3D view now, without support colours.
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.front(), 0);
+  EXPECT_EQ(points.front(), frames.front().V.rows());
+  EXPECT_FALSE(live()->surface3D()->colorBar()->GetVisibility());
+  QElapsedTimer t;
+  t.start();
+  while (live()->playingConvergence() && t.elapsed() < 60000) QTest::qWait(20);
+  QObject::disconnect(c);
+  ASSERT_FALSE(live()->playingConvergence()) << "the replay did not end";
+  // Every frame once, in order, then the end (-1).
+  ASSERT_EQ(seen.size(), frames.size() + 1);
+  for (size_t k = 0; k < frames.size(); ++k) {
+    EXPECT_EQ(seen[k], static_cast<int>(k));
+    EXPECT_EQ(points[k], frames[k].V.rows()) << "frame " << k;
+  }
+  EXPECT_EQ(seen.back(), -1);
+  // The surface is back, coloured by support.
+  EXPECT_EQ(live()->surface3D()->polyData()->GetNumberOfPoints(), shown->fit.mesh.V.rows());
+  EXPECT_TRUE(live()->surface3D()->colorBar()->GetVisibility());
+  EXPECT_TRUE(button->isEnabled());
+
+  // A new edit during a replay ends it and shows the new fit.
+  ASSERT_TRUE(live()->playConvergence(200));
+  w->sessionModel()->removeContour(session().contours.back().id);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_FALSE(live()->playingConvergence());
 }
 
 TEST(StudioCommandLine, BenchmarkFitPrintsPreviewAndFinalTimes) {

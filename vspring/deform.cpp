@@ -378,6 +378,9 @@ LevelStats deform(QuadMesh& m, const Problem& pb, Assignment& asg, const FitOpti
   Points N(nv, 3), move(nv, 3);
   Eigen::VectorXd S(nv), W(nv);
   double drift = 0;  // largest move since the last re-assignment
+  // The first call of a fit (iterations are counted across levels): the
+  // placed template M0 as iteration 0, e.g. for the studio's M0 -> Mf replay.
+  if (o.observer && iteration_offset == 0 && !o.observer(level, 0, to_world(m, pb))) throw Cancelled();
   LevelStats st;
   for (int it = 1; it <= max_iter; ++it) {
     N = vertex_normals(m);

@@ -41,9 +41,11 @@ struct FitOptions {
   bool robust = true;               ///< down-weight contour points that disagree with the consensus
   double robust_scale_mm = 2.0;     ///< disagreement at which a point's or contour's weight has halved (Cauchy weight)
   double consensus_window_mm = 15;  ///< crossings of two contours further apart than this are not compared
-  /// Called after every iteration with (level, iteration, current mesh);
-  /// return false to cancel (the fit then throws vspring::Cancelled).
-  /// Level -1 is the coarse warm-up before the template level.
+  /// Called once with (first level, 0, the placed template M0) before the
+  /// first iteration, then with (level, iteration, current mesh) after every
+  /// iteration (iterations counted across levels), world mm; return false
+  /// to cancel (the fit then throws vspring::Cancelled). Level -1 is the
+  /// coarse warm-up before the template level.
   std::function<bool(int level, int iteration, const QuadMesh& mesh)> observer;
 };
 

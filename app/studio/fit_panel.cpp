@@ -129,6 +129,11 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   outline_->setObjectName("fitOutline");
   outline_->setChecked(true);
   rf->addRow(outline_);
+  converge_ = new QPushButton(tr("Play convergence M⁰ → Mᶠ"), surface);
+  converge_->setObjectName("fitConvergence");
+  converge_->setToolTip(tr("Replay in the 3D view how the last cold fit moved the template to the surface"));
+  converge_->setEnabled(false);
+  rf->addRow(converge_);
   layout->addWidget(surface);
 
   // Guidance
@@ -172,6 +177,7 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
     emit settingsEdited(o);
   });
   connect(next_, &QPushButton::clicked, this, &FitPanel::nextPlaneRequested);
+  connect(converge_, &QPushButton::clicked, this, &FitPanel::convergenceRequested);
   connect(show_surface_, &QCheckBox::toggled, this, &FitPanel::surfaceVisibilityChanged);
   connect(support_, &QCheckBox::toggled, this, &FitPanel::supportColoringChanged);
   connect(outline_, &QCheckBox::toggled, this, &FitPanel::outlineVisibilityChanged);
@@ -219,6 +225,11 @@ void FitPanel::clearNumbers() {
 void FitPanel::showFitting() {
   state_->setText(tr("fitting…"));
   state_->setStyleSheet("color: #3070c0;");
+}
+
+void FitPanel::setConvergence(bool available, bool playing) {
+  converge_->setEnabled(available || playing);
+  converge_->setText(playing ? tr("Stop convergence") : tr("Play convergence M⁰ → Mᶠ"));
 }
 
 void FitPanel::showNothing(const QString& why) {

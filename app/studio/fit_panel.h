@@ -57,6 +57,9 @@ class FitPanel : public QWidget {
   QDoubleSpinBox* externalSpin() const { return external_; }
   QPushButton* defaultsButton() const { return defaults_; }
   QPushButton* nextPlaneButton() const { return next_; }
+  QPushButton* convergenceButton() const { return converge_; }
+  /// The convergence button: enabled when there are frames; its text while playing.
+  void setConvergence(bool available, bool playing);
   QCheckBox* showSurfaceBox() const { return show_surface_; }
   QCheckBox* supportBox() const { return support_; }
   QCheckBox* outlineBox() const { return outline_; }
@@ -75,6 +78,8 @@ class FitPanel : public QWidget {
   /// The user changed a setting (all widgets' values, other fields as last set).
   void settingsEdited(const vspring::FitOptions& options);
   void nextPlaneRequested();
+  /// Play (or stop) the last cold fit's convergence M0 -> Mf in the 3D view.
+  void convergenceRequested();
   void surfaceVisibilityChanged(bool on);
   void opacityChanged(double opacity);
   void supportColoringChanged(bool on);
@@ -108,6 +113,7 @@ class FitPanel : public QWidget {
   QLabel* unsupported_;
   QLabel* change_;
   QPushButton* next_;
+  QPushButton* converge_;
   QLabel* warnings_;
 };
 

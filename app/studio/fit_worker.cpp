@@ -114,8 +114,21 @@ void FitWorker::request(const Session& session) {
         // No previous surface: the solver's fit is the cold fit (the same
         // code path as fit_contours), and it primes the warm start.
         const auto t0 = Clock::now();
+        ConvergenceRecorder recorder;
+        vspring::FitOptions recording = options;
+        recording.observer = [&](int, int, const vspring::QuadMesh& m) {
+          recorder.offer(m);
+          return latest->load() == gen;
+        };
+        solver->set_options(recording);
+        struct Restore {  // the solver must not keep an observer of this scope, even on a throw
+          vspring::Solver& solver;
+          const vspring::FitOptions& options;
+          ~Restore() { solver.set_options(options); }
+        } restore{*solver, options};
         vspring::FitResult r = solver->fit(job->input);
         auto o = outcome(FitOutcome::Kind::Final);
+        o->convergence = recorder.finish(r.mesh);
         finish(*o, std::move(r), t0);
         if (!stale()) send(o);
         return;
@@ -129,8 +142,15 @@ void FitWorker::request(const Session& session) {
         send(o);
       }
       const auto t0 = Clock::now();
-      vspring::FitResult r = vspring::fit_contours(job->input, options);
+      ConvergenceRecorder recorder;
+      vspring::FitOptions recording = options;
+      recording.observer = [&](int, int, const vspring::QuadMesh& m) {
+        recorder.offer(m);
+        return latest->load() == gen;
+      };
+      vspring::FitResult r = vspring::fit_contours(job->input, recording);
       auto o = outcome(FitOutcome::Kind::Final);
+      o->convergence = recorder.finish(r.mesh);
       finish(*o, std::move(r), t0);
       if (!stale()) send(o);
     } catch (const vspring::Cancelled&) {
@@ -142,6 +162,26 @@ void FitWorker::request(const Session& session) {
       send(o);
     }
   });
+}
+
+void ConvergenceRecorder::offer(const vspring::QuadMesh& mesh) {
+  if (offered_++ % stride_ != 0) return;
+  frames_.push_back(mesh);
+  if (static_cast<int>(frames_.size()) < max_) return;
+  // Full: keep the even ones (offers 0, 2s, 4s, ...), take every 2s-th from now.
+  std::vector<vspring::QuadMesh> kept;
+  for (size_t i = 0; i < frames_.size(); i += 2) kept.push_back(std::move(frames_[i]));
+  frames_ = std::move(kept);
+  stride_ *= 2;
+  // The next offer to keep is the next multiple of the new stride.
+}
+
+std::vector<vspring::QuadMesh> ConvergenceRecorder::finish(const vspring::QuadMesh& final_mesh) {
+  std::vector<vspring::QuadMesh> out = std::move(frames_);
+  if (static_cast<int>(out.size()) >= max_) out.pop_back();
+  out.push_back(final_mesh);
+  frames_.clear();
+  return out;
 }
 
 void FitWorker::deliver(std::shared_ptr<FitOutcome> outcome) {

@@ -35,6 +35,26 @@ namespace trusmesh::studio {
 /// Distance (mm) beyond which a surface point counts as unsupported (guessed).
 inline constexpr double kUnsupportedMm = 5.0;
 
+/// Most frames kept of a cold fit's convergence (FitOutcome::convergence).
+inline constexpr int kMaxConvergenceFrames = 48;
+
+/// Keeps every stride-th of the meshes it is offered, halving the frames and
+/// doubling the stride whenever they would exceed `max_frames`; the first
+/// (M0) is always kept. finish() appends the final surface.
+class ConvergenceRecorder {
+ public:
+  explicit ConvergenceRecorder(int max_frames = kMaxConvergenceFrames) : max_(max_frames < 2 ? 2 : max_frames) {}
+  void offer(const vspring::QuadMesh& mesh);
+  std::vector<vspring::QuadMesh> finish(const vspring::QuadMesh& final_mesh);
+  int offered() const { return offered_; }
+
+ private:
+  int max_;
+  int stride_ = 1;
+  int offered_ = 0;
+  std::vector<vspring::QuadMesh> frames_;
+};
+
 /// One delivered fit result (immutable once delivered).
 struct FitOutcome {
   enum class Kind { Preview, Final, Failed };
@@ -49,6 +69,10 @@ struct FitOutcome {
   std::vector<Contour> contours;  ///< the session contours it was fitted to
   vspring::FitOptions options;    ///< the options used (observer cleared)
   std::string error;              ///< Kind::Failed: why (e.g. "at least 2 contours are needed ...")
+  /// Cold fits (Kind::Final): the surface as it converged, from the placed
+  /// template M0 to the final, refined surface Mf (the seed's Fig. 14c), at
+  /// most kMaxConvergenceFrames meshes evenly spread over the iterations.
+  std::vector<vspring::QuadMesh> convergence;
   double worker_ms = 0;           ///< fit + statistics in the worker
   std::chrono::steady_clock::time_point requested;  ///< when request() was called
   bool ok() const { return kind != Kind::Failed; }

@@ -9,6 +9,7 @@
 #include <QElapsedTimer>
 #include <QSlider>
 #include <QThread>
+#include <QTimer>
 
 #include <algorithm>
 #include <cmath>
@@ -33,7 +34,8 @@ LiveFit::LiveFit(SliceCoordinator* coordinator, SessionModel* model, SliceViewWi
       panel_(new FitPanel(window)),
       surface_(std::make_unique<SurfaceView3D>(volume->renderer())),
       cut_(std::make_unique<SurfaceCut2D>(slice->renderer())),
-      unsupported_change_(std::numeric_limits<double>::quiet_NaN()) {
+      unsupported_change_(std::numeric_limits<double>::quiet_NaN()),
+      play_timer_(new QTimer(this)) {
   surface_->setOpacity(panel_->opacitySlider()->value() / 100.0);
 
   connect(model_, &SessionModel::sessionReplaced, this, [this] {
@@ -46,6 +48,23 @@ LiveFit::LiveFit(SliceCoordinator* coordinator, SessionModel* model, SliceViewWi
   connect(model_, &SessionModel::fitSettingsChanged, this, [this] { panel_->setSettings(model_->session().fit); });
   connect(panel_, &FitPanel::settingsEdited, this, [this](const vspring::FitOptions& o) { model_->setFitOptions(o); });
   connect(panel_, &FitPanel::nextPlaneRequested, this, [this] { goToNextPlane(); });
+  connect(panel_, &FitPanel::convergenceRequested, this, [this] {
+    if (playingConvergence())
+      stopConvergence();
+    else
+      playConvergence();
+  });
+  connect(play_timer_, &QTimer::timeout, this, [this] {
+    if (!playing_ || play_frame_ < 0) return;
+    const auto& frames = playing_->convergence;
+    if (++play_frame_ >= static_cast<int>(frames.size())) {
+      stopConvergence();
+      return;
+    }
+    surface_->setMesh(&frames[static_cast<size_t>(play_frame_)], {});
+    volume_->renderNow();
+    emit convergenceFrameShown(play_frame_, static_cast<int>(frames.size()));
+  });
   connect(panel_, &FitPanel::surfaceVisibilityChanged, this, [this](bool on) {
     surface_->setVisible(on);
     volume_->scheduleRender();
@@ -113,6 +132,12 @@ bool LiveFit::waitForFit(int timeout_ms) {
 
 void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
   const auto t_apply = std::chrono::steady_clock::now();
+  if (playingConvergence()) {  // the new result replaces the replay
+    play_timer_->stop();
+    play_frame_ = -1;
+    playing_.reset();
+    emit convergenceFrameShown(-1, 0);
+  }
   delivered_ms_ = ms_since(o->requested);
   shown_ = o;
   const bool final = o->kind != FitOutcome::Kind::Preview;
@@ -131,6 +156,7 @@ void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
   (final ? final_ms_ : preview_ms_) = ms;
 
   if (!o->ok()) {
+    panel_->setConvergence(false, false);
     if (o->contours.size() < 2)
       panel_->showNothing(tr("Draw at least 2 contours (on different planes) to fit a surface (%1 so far).").arg(o->contours.size()));
     else
@@ -141,6 +167,7 @@ void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
     return;
   }
   panel_->showOutcome(*o, ms);
+  panel_->setConvergence(!o->convergence.empty(), false);
   QString change;
   if (final) {
     unsupported_change_ = std::numeric_limits<double>::quiet_NaN();
@@ -162,6 +189,37 @@ void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
   }
   panel_->showGuidance(o->unsupported_mm2, o->stats.area_mm2, change);
   emit surfaceShown(final);
+}
+
+bool LiveFit::playConvergence(int frame_ms) {
+  stopConvergence();
+  if (!shown_ || !shown_->ok() || shown_->convergence.empty()) {
+    emit message(tr("Convergence: no cold fit with recorded frames is shown"));
+    return false;
+  }
+  playing_ = shown_;
+  play_frame_ = 0;
+  surface_->setMesh(&playing_->convergence.front(), {});  // M0: the placed template
+  volume_->renderNow();
+  panel_->setConvergence(true, true);
+  emit convergenceFrameShown(0, static_cast<int>(playing_->convergence.size()));
+  play_timer_->start(std::max(frame_ms, 1));
+  emit message(tr("Convergence M0 -> Mf: %1 frames of %2 iterations")
+                   .arg(playing_->convergence.size())
+                   .arg(playing_->fit.report.iterations));
+  return true;
+}
+
+void LiveFit::stopConvergence() {
+  if (!playingConvergence()) return;
+  play_timer_->stop();
+  play_frame_ = -1;
+  // Back to the surface on show, with its support colours.
+  if (shown_ && shown_->ok()) surface_->setMesh(&shown_->fit.mesh, shown_->support);
+  volume_->renderNow();
+  panel_->setConvergence(shown_ && !shown_->convergence.empty(), false);
+  playing_.reset();
+  emit convergenceFrameShown(-1, 0);
 }
 
 void LiveFit::updateCut() {

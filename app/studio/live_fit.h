@@ -24,6 +24,8 @@
 
 class QWidget;
 
+class QTimer;
+
 namespace trusmesh::studio {
 
 class SessionModel;
@@ -62,6 +64,16 @@ class LiveFit : public QObject {
   bool goToNextPlane();
   const std::optional<NextPlane>& lastNextPlane() const { return next_; }
 
+  /// The seed's Fig. 14c: shows the shown cold fit's convergence frames
+  /// (FitOutcome::convergence, M0 -> Mf) one after another in the 3D view,
+  /// then the fitted surface again. False without frames. A new result, a
+  /// second call or stopConvergence() ends it.
+  bool playConvergence(int frame_ms = 60);
+  void stopConvergence();
+  bool playingConvergence() const { return play_frame_ >= 0; }
+  /// The frame shown (0 = M0), -1 when not playing.
+  int convergenceFrame() const { return play_frame_; }
+
   /// Edit -> surface rendered, ms, of the last preview / final result shown.
   double lastPreviewMs() const { return preview_ms_; }
   double lastFinalMs() const { return final_ms_; }
@@ -82,6 +94,8 @@ class LiveFit : public QObject {
   void message(const QString& text);
   /// A result was applied to the views and rendered (final = the cold fit or a failure).
   void surfaceShown(bool final);
+  /// The convergence animation showed frame `index` of `count`; -1 when it ended.
+  void convergenceFrameShown(int index, int count);
 
  private:
   void sessionChanged();
@@ -102,6 +116,9 @@ class LiveFit : public QObject {
   double preview_ms_ = 0, final_ms_ = 0, apply_ms_ = 0, delivered_ms_ = 0;
   int hold_ms_ = 0;
   double unsupported_change_;
+  QTimer* play_timer_;
+  int play_frame_ = -1;
+  std::shared_ptr<const FitOutcome> playing_;  // the outcome whose frames play
 };
 
 }  // namespace trusmesh::studio
