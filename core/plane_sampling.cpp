@@ -44,29 +44,8 @@ void sample_plane_rows(const Volume& volume, const SlicePlane& plane, const Slic
     const Eigen::Vector3d p = m.block<3, 1>(0, 0) * uv.x() + m.block<3, 1>(0, 1) * uv.y() + m.block<3, 1>(0, 3);
     float* row = out + static_cast<long>(j) * W;
 
-    // Exactly Volume::sample (same allowance, clamping and cell choice).
-    auto careful = [&](int i) {
-      Eigen::Vector3d c = p + i * d;
-      constexpr double eps = 1e-6;
-      if (!(c.x() >= -eps && c.y() >= -eps && c.z() >= -eps && c.x() <= ex + eps && c.y() <= ey + eps &&
-            c.z() <= ez + eps)) {
-        row[i] = nan;
-        return;
-      }
-      c = c.cwiseMax(Eigen::Vector3d::Zero()).cwiseMin(Eigen::Vector3d(ex, ey, ez));
-      const int ix = std::min(static_cast<int>(c.x()), std::max(nx - 2, 0));
-      const int iy = std::min(static_cast<int>(c.y()), std::max(ny - 2, 0));
-      const int iz = std::min(static_cast<int>(c.z()), std::max(nz - 2, 0));
-      const double fx = c.x() - ix, fy = c.y() - iy, fz = c.z() - iz;
-      auto v = [&](int a, int b, int e) {
-        return static_cast<double>(data[std::min(ix + a, nx - 1) + std::min(iy + b, ny - 1) * sy +
-                                        std::min(iz + e, nz - 1) * sz]);
-      };
-      const double c00 = v(0, 0, 0) * (1 - fx) + v(1, 0, 0) * fx, c10 = v(0, 1, 0) * (1 - fx) + v(1, 1, 0) * fx;
-      const double c01 = v(0, 0, 1) * (1 - fx) + v(1, 0, 1) * fx, c11 = v(0, 1, 1) * (1 - fx) + v(1, 1, 1) * fx;
-      const double c0 = c00 * (1 - fy) + c10 * fy, c1 = c01 * (1 - fy) + c11 * fy;
-      row[i] = static_cast<float>(c0 * (1 - fz) + c1 * fz);
-    };
+    // Near the faces: Volume::sample's own code (allowance, clamping, cell choice).
+    auto careful = [&](int i) { row[i] = volume.sample_index(p + i * d, nan); };
 
     // A row is [0, o0) outside | [o0, i0) careful | [i0, i1) interior |
     // [i1, o1) careful | [o1, W) outside.

@@ -20,7 +20,11 @@ const char* pixel_type_name(PixelType t) {
 }
 
 float Volume::sample(const Eigen::Vector3d& world, float outside) const {
-  Eigen::Vector3d c = world_to_index(world);
+  return sample_index(world_to_index(world), outside);
+}
+
+float Volume::sample_index(const Eigen::Vector3d& ijk, float outside) const {
+  Eigen::Vector3d c = ijk;
   const int nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
   // A point on the first or last slice (e.g. index_to_world(0, j, k)) comes
   // back from world_to_index a rounding error outside: allow 1e-6 voxel.

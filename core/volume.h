@@ -38,6 +38,9 @@ struct Volume {
   }
   /// Trilinear interpolation at a world point; `outside` beyond the grid.
   float sample(const Eigen::Vector3d& world, float outside = 0.0f) const;
+  /// The same at a continuous index (i, j, k); `outside` beyond the
+  /// voxel-centre box (with a 1e-6 voxel allowance for rounding).
+  float sample_index(const Eigen::Vector3d& ijk, float outside = 0.0f) const;
   /// Smallest and largest sample.
   std::pair<float, float> range() const;
 };

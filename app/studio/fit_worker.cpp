@@ -108,6 +108,15 @@ void FitWorker::request(const Session& session) {
 
     vspring::FitOptions options = job->options;
     options.observer = [latest, gen](int, int, const vspring::QuadMesh&) { return latest->load() == gen; };
+    // The options of a cold fit: also keep its convergence frames.
+    auto recording = [&](ConvergenceRecorder& recorder) {
+      vspring::FitOptions r = options;
+      r.observer = [&recorder, latest, gen](int, int, const vspring::QuadMesh& m) {
+        recorder.offer(m);
+        return latest->load() == gen;
+      };
+      return r;
+    };
     try {
       solver->set_options(options);  // a changed resolution drops the warm start
       if (!solver->last_base_mesh()) {
@@ -115,12 +124,7 @@ void FitWorker::request(const Session& session) {
         // code path as fit_contours), and it primes the warm start.
         const auto t0 = Clock::now();
         ConvergenceRecorder recorder;
-        vspring::FitOptions recording = options;
-        recording.observer = [&](int, int, const vspring::QuadMesh& m) {
-          recorder.offer(m);
-          return latest->load() == gen;
-        };
-        solver->set_options(recording);
+        solver->set_options(recording(recorder));
         struct Restore {  // the solver must not keep an observer of this scope, even on a throw
           vspring::Solver& solver;
           const vspring::FitOptions& options;
@@ -143,12 +147,7 @@ void FitWorker::request(const Session& session) {
       }
       const auto t0 = Clock::now();
       ConvergenceRecorder recorder;
-      vspring::FitOptions recording = options;
-      recording.observer = [&](int, int, const vspring::QuadMesh& m) {
-        recorder.offer(m);
-        return latest->load() == gen;
-      };
-      vspring::FitResult r = vspring::fit_contours(job->input, recording);
+      vspring::FitResult r = vspring::fit_contours(job->input, recording(recorder));
       auto o = outcome(FitOutcome::Kind::Final);
       o->convergence = recorder.finish(r.mesh);
       finish(*o, std::move(r), t0);

@@ -132,12 +132,7 @@ bool LiveFit::waitForFit(int timeout_ms) {
 
 void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
   const auto t_apply = std::chrono::steady_clock::now();
-  if (playingConvergence()) {  // the new result replaces the replay
-    play_timer_->stop();
-    play_frame_ = -1;
-    playing_.reset();
-    emit convergenceFrameShown(-1, 0);
-  }
+  endReplay();  // a new result replaces a replay in progress
   delivered_ms_ = ms_since(o->requested);
   shown_ = o;
   const bool final = o->kind != FitOutcome::Kind::Preview;
@@ -210,16 +205,21 @@ bool LiveFit::playConvergence(int frame_ms) {
   return true;
 }
 
-void LiveFit::stopConvergence() {
-  if (!playingConvergence()) return;
+bool LiveFit::endReplay() {
+  if (!playingConvergence()) return false;
   play_timer_->stop();
   play_frame_ = -1;
+  playing_.reset();
+  emit convergenceFrameShown(-1, 0);
+  return true;
+}
+
+void LiveFit::stopConvergence() {
+  if (!endReplay()) return;
   // Back to the surface on show, with its support colours.
   if (shown_ && shown_->ok()) surface_->setMesh(&shown_->fit.mesh, shown_->support);
   volume_->renderNow();
   panel_->setConvergence(shown_ && !shown_->convergence.empty(), false);
-  playing_.reset();
-  emit convergenceFrameShown(-1, 0);
 }
 
 void LiveFit::updateCut() {

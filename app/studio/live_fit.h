@@ -101,6 +101,7 @@ class LiveFit : public QObject {
   void sessionChanged();
   void apply(const std::shared_ptr<const FitOutcome>& outcome);
   void updateCut();
+  bool endReplay();  // stops a replay's timer and state (no render); false if none ran
 
   SliceCoordinator* coord_;
   SessionModel* model_;

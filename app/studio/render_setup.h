@@ -3,9 +3,9 @@
 //
 // Multisampling: QVTKOpenGLNativeWidget's render windows ask for 4x MSAA.
 // On software OpenGL (Mesa llvmpipe: no GPU, as on the 2-core VM and in CI)
-// that doubles the cost of every frame — rendering the 3D view with the
-// fitted surface took 51-55 ms with it and 20-23 ms without, the slice view
-// 28-32 against 18-19 ms (docs/performance.md, "Live fit") — so on a
+// that doubles the cost of every frame — rendering both views for a fit
+// result took 72-73 ms with it and 38-41 ms without (`--benchmark-fit 10
+// --multisamples 4` against `auto`, apply_ms; docs/performance.md) — so on a
 // software renderer the studio turns it off; on a GPU it keeps VTK's default.
 #pragma once
 
