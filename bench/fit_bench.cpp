@@ -1,5 +1,7 @@
-// Fitting speed (issue: <= 10 ms for 384 quads, <= 50 ms at the default
-// level, 20–30 partial contours of ~1,500–3,000 points, one core).
+// Fitting speed, one core. Targets (issue 10): 30 partial contours <= 10 ms
+// at 384 quads (--levels 0) and <= 50 ms at the default 1,536; 15 closed
+// contours of ~12,000 points converged in <= 100 ms; a warm refit after one
+// new contour <= 5 ms at 384 quads. Figures in docs/performance.md.
 //   build/bench/fit_bench --benchmark_min_time=1
 // Input: partial contours (scheme 3) cut from the prostate-like shape.
 #include "core/session.h"
@@ -7,6 +9,8 @@
 #include "vspring/deform.h"
 
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
 
 namespace {
 
@@ -73,6 +77,71 @@ void BM_WarmRefit(benchmark::State& state) {
   report(state, r, cs);
 }
 BENCHMARK(BM_WarmRefit)->Unit(benchmark::kMillisecond);
+
+/// Exactly n scheme-3 contours (1–2 arcs per plane, the first n kept).
+std::vector<vspring::Contour> partial_n(int n, unsigned seed) {
+  static const vspring::TriMesh truth = trusmesh::shape_mesh(trusmesh::prostate_like_shape({10, -20, 35}), 64);
+  trusmesh::SampleOptions s;
+  s.scheme = trusmesh::Scheme::ObliquePartial;
+  s.count = n;
+  s.seed = seed;
+  trusmesh::Session session;
+  session.contours = trusmesh::sample_contours(truth, s);
+  session.contours.resize(std::min<size_t>(session.contours.size(), static_cast<size_t>(n)));
+  return trusmesh::to_fit_input(session);
+}
+
+// The issue's case: 30 partial contours, default options (hand-drawn sigma),
+// levels 0 (384 quads) and 1 (1,536 quads).
+void BM_Fit30Partial(benchmark::State& state) {
+  const auto cs = partial_n(30, 1);
+  vspring::FitOptions o;
+  o.levels = static_cast<int>(state.range(0));
+  vspring::FitResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  report(state, r, cs);
+  state.counters["converged"] = r.report.converged;
+}
+BENCHMARK(BM_Fit30Partial)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// A dense session: 15 closed contours on oblique planes, resampled at
+// 0.1 mm (about 12,000 points), default level.
+void BM_FitDense15Closed(benchmark::State& state) {
+  static const vspring::TriMesh truth = trusmesh::shape_mesh(trusmesh::prostate_like_shape({10, -20, 35}), 64);
+  trusmesh::SampleOptions s;
+  s.scheme = trusmesh::Scheme::ObliqueFull;
+  s.count = 15;
+  s.seed = 2;
+  s.spacing_mm = 0.1;
+  trusmesh::Session session;
+  session.contours = trusmesh::sample_contours(truth, s);
+  const auto cs = trusmesh::to_fit_input(session);
+  vspring::FitOptions o;
+  o.sample_spacing_mm = 0.1;
+  vspring::FitResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  report(state, r, cs);
+  state.counters["converged"] = r.report.converged;
+}
+BENCHMARK(BM_FitDense15Closed)->Unit(benchmark::kMillisecond);
+
+// Warm refit after one new contour at 384 quads (levels 0), 30 contours.
+void BM_WarmRefit384(benchmark::State& state) {
+  auto cs = partial_n(30, 1);
+  vspring::FitOptions o;
+  o.levels = 0;
+  vspring::FitResult r;
+  for (auto _ : state) {
+    state.PauseTiming();
+    vspring::Solver s(o);
+    s.fit({cs.begin(), cs.end() - 1});
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(r = s.fit(cs));
+  }
+  report(state, r, cs);
+  state.counters["converged"] = r.report.converged;
+}
+BENCHMARK(BM_WarmRefit384)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -30,6 +30,10 @@ struct Contour {
   bool closed = false;                 ///< a full loop (true) or a partial stretch (false)
   std::optional<Plane> plane;          ///< the slice it was drawn on, if known
   std::vector<Eigen::Vector3d> points; ///< world mm, in drawing order
+  /// This contour's uncertainty sigma (mm, >= 0): how far the drawn line may
+  /// be from the true boundary, across it. Absent: the session's default
+  /// (Session::uncertainty_mm). 0: exact (the surface interpolates it).
+  std::optional<double> uncertainty_mm;
   ExtraFields extra;                   ///< unknown fields of this contour object
 };
 
@@ -54,15 +58,31 @@ struct Session {
   std::optional<ImageRef> image;
   std::optional<Display> display;
   std::vector<Contour> contours;
+  /// The default uncertainty sigma (mm, >= 0) of contours that do not state
+  /// their own (top-level "uncertainty_mm"). Absent: the fit options'
+  /// (vspring::FitOptions::uncertainty_mm, the hand-drawn default unless a
+  /// caller such as `trusmesh fit --uncertainty` sets it).
+  std::optional<double> uncertainty_mm;
   /// Fit options stored in the session ("fit" object); absent fields keep
-  /// vspring's defaults. `observer` is never stored.
+  /// vspring's defaults. `observer` is never stored, nor `uncertainty_mm`
+  /// (the session's default is Session::uncertainty_mm, at the top level).
   vspring::FitOptions fit;
   bool has_fit = false;        ///< whether the file had a "fit" object
   ExtraFields fit_extra;       ///< unknown fields inside "fit"
   ExtraFields extra;           ///< unknown top-level fields
 };
 
-/// The contours in the fitter's form (world mm), in session order.
+/// The uncertainty sigma (mm) that contour `i` is fitted with: its own
+/// Contour::uncertainty_mm, else the session's Session::uncertainty_mm, else
+/// `fallback` (e.g. the FitOptions::uncertainty_mm of the fit, or NaN).
+/// `i` must be < session.contours.size().
+double effective_uncertainty(const Session& session, size_t i, double fallback);
+
+/// The contours in the fitter's form (world mm), in session order. Each
+/// vspring::Contour gets the session's contour id (for messages and
+/// conflicts) and effective_uncertainty(session, i, NaN), so that a contour
+/// with neither its own nor a session-level sigma uses the fit's
+/// FitOptions::uncertainty_mm.
 std::vector<vspring::Contour> to_fit_input(const Session& session);
 
 }  // namespace trusmesh

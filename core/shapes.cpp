@@ -189,6 +189,38 @@ void add_noise(Contour& c, double sigma, std::mt19937& rng) {
   }
 }
 
+/// Hand-like noise (core/shapes.h): offset along the in-plane normal,
+/// a per-contour constant plus a smooth Gaussian process along the arc.
+void add_hand_noise(Contour& c, double sigma, double corr_mm, std::mt19937& rng) {
+  if (sigma <= 0 || c.points.size() < 2) return;
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * 3.14159265358979323846);
+  const double s_const = sigma / std::sqrt(2.0), s_smooth = sigma / std::sqrt(2.0);
+  const double offset = s_const * g(rng);
+  constexpr int kFeatures = 32;
+  double omega[kFeatures], phi[kFeatures];
+  for (int k = 0; k < kFeatures; ++k) {
+    omega[k] = g(rng) / corr_mm;  // spectral density of exp(-ds^2 / 2 l^2)
+    phi[k] = phase(rng);
+  }
+  const Eigen::Vector3d pn = c.plane->normal;
+  const size_t n = c.points.size();
+  const std::vector<Eigen::Vector3d> P = c.points;
+  double s = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i > 0) s += (P[i] - P[i - 1]).norm();
+    const size_t a = i == 0 ? (c.closed ? n - 1 : 0) : i - 1, b = i + 1 == n ? (c.closed ? 0 : n - 1) : i + 1;
+    Eigen::Vector3d t = P[b] - P[a];
+    Eigen::Vector3d nin = pn.cross(t);
+    if (nin.norm() < 1e-12) continue;
+    nin.normalize();
+    double smooth = 0;
+    for (int k = 0; k < kFeatures; ++k) smooth += std::cos(omega[k] * s + phi[k]);
+    smooth *= std::sqrt(2.0 / kFeatures);
+    c.points[i] = P[i] + (offset + s_smooth * smooth) * nin;
+  }
+}
+
 std::mt19937 stream(unsigned seed, unsigned which) {
   std::seed_seq seq{seed, which, 0x7275u};
   return std::mt19937(seq);
@@ -362,6 +394,7 @@ std::vector<Contour> sample_contours(const vspring::TriMesh& truth, const Sample
   if (o.count < 1) throw std::invalid_argument("sample_contours: count must be >= 1");
   if (!(o.spacing_mm > 0)) throw std::invalid_argument("sample_contours: spacing_mm must be > 0");
   if (!(o.noise_mm >= 0)) throw std::invalid_argument("sample_contours: noise_mm must be >= 0");
+  if (!(o.noise_corr_mm > 0)) throw std::invalid_argument("sample_contours: noise_corr_mm must be > 0");
   if (!(o.min_arc_fraction > 0 && o.min_arc_fraction <= o.max_arc_fraction && o.max_arc_fraction < 1))
     throw std::invalid_argument("sample_contours: arc fractions must satisfy 0 < min <= max < 1");
   if (truth.V.rows() < 4 || truth.F.rows() < 4) throw std::invalid_argument("sample_contours: empty truth mesh");
@@ -414,7 +447,10 @@ std::vector<Contour> sample_contours(const vspring::TriMesh& truth, const Sample
       out.push_back(to_contour(id++, true, planes[i], resample_loop(loops[i], o.spacing_mm)));
     }
   }
-  for (Contour& c : out) add_noise(c, o.noise_mm, noise_rng);
+  for (Contour& c : out) {
+    if (o.noise_kind == NoiseKind::Hand) add_hand_noise(c, o.noise_mm, o.noise_corr_mm, noise_rng);
+    else add_noise(c, o.noise_mm, noise_rng);
+  }
   return out;
 }
 

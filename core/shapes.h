@@ -91,11 +91,19 @@ enum class Scheme {
   ObliquePartial = 3, ///< one or two arcs of 25–60 % of a loop on random oblique planes
 };
 
+/// How sample_contours displaces the points (the user's hand).
+enum class NoiseKind {
+  White,  ///< independent in-plane Gaussian noise on every point
+  Hand,   ///< a smooth offset along the contour's in-plane normal, correlated along the arc, plus a per-contour offset
+};
+
 struct SampleOptions {
   Scheme scheme = Scheme::ObliquePartial;
   int count = 20;             ///< number of planes (scheme 3: planes, each 1–2 arcs)
   unsigned seed = 1;          ///< random seed; same seed -> same contours
-  double noise_mm = 0.0;      ///< in-plane Gaussian noise (sigma per in-plane axis) added to every point
+  double noise_mm = 0.0;      ///< noise sigma (mm): per in-plane axis (White), of the offset across the boundary (Hand)
+  NoiseKind noise_kind = NoiseKind::White;
+  double noise_corr_mm = 5.0; ///< Hand: correlation length of the offset along the arc (mm)
   double spacing_mm = 0.5;    ///< point spacing along each contour
   double min_arc_fraction = 0.25;  ///< scheme 3: shortest arc, fraction of loop length
   double max_arc_fraction = 0.60;  ///< scheme 3: longest arc
@@ -118,14 +126,21 @@ struct SampleOptions {
 ///
 /// Each contour is resampled along the cut polyline to an even spacing close
 /// to spacing_mm (closed: round(L / spacing) points; open: end points kept),
-/// so without noise every point lies on the mesh and on its plane. Noise is a
-/// Gaussian 3-vector (sigma noise_mm per axis) projected onto the plane, drawn
-/// from its own random stream (the planes and arcs do not depend on
-/// noise_mm). Every contour carries its plane (unit normal); ids 1..N in
+/// so without noise every point lies on the mesh and on its plane. White
+/// noise is a Gaussian 3-vector (sigma noise_mm per axis) projected onto the
+/// plane. Hand noise moves every point along the contour's in-plane normal
+/// (plane normal x tangent) by o(s) = a + g(s): a per-contour offset a ~
+/// N(0, noise_mm^2 / 2) plus a stationary Gaussian process g of variance
+/// noise_mm^2 / 2 and squared-exponential correlation exp(-ds^2 / 2 l^2),
+/// l = noise_corr_mm, along the arc length s (32 random Fourier features), so
+/// the offset across the boundary has standard deviation noise_mm. Both are
+/// drawn from their own random stream (the planes and arcs do not depend on
+/// the noise). Every contour carries its plane (unit normal); ids 1..N in
 /// order; schemes 1 and 2 give closed contours, scheme 3 open ones.
 /// Deterministic for a given seed and standard library (std::mt19937 with
 /// std distributions). Throws std::invalid_argument for count < 1,
-/// spacing_mm <= 0, noise_mm < 0, or arc fractions outside 0 < min <= max < 1.
+/// spacing_mm <= 0, noise_mm < 0, noise_corr_mm <= 0, or arc fractions outside
+/// 0 < min <= max < 1.
 std::vector<Contour> sample_contours(const vspring::TriMesh& truth, const SampleOptions& options);
 
 /// The studio's demo session: prostate_like_shape centred at world (10, -20,

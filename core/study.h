@@ -37,7 +37,16 @@ struct Row {
   int count = 0;           ///< contours asked for
   unsigned seed = 0;
   std::string method;      ///< "vspring", "laplacian", "rbf"
-  double noise_mm = 0;     ///< in-plane noise sigma of this case
+  double noise_mm = 0;     ///< noise sigma of this case (mm; SampleOptions::noise_mm)
+  std::string noise_kind = "white";  ///< "white" or "hand" (SampleOptions::noise_kind)
+  /// The noise level of the study this case belongs to, as the tables group
+  /// it: the sigma as given ("0.5"), or "LO..HI" when noise_mm was drawn per
+  /// case from that range. Empty: noise_mm (printed with %g).
+  std::string noise_level;
+  /// vspring: the contour uncertainty sigma the fit assumed
+  /// (vspring::FitOptions::uncertainty_mm, 0 = exact); NaN for the methods
+  /// that do not take one (laplacian, rbf).
+  double uncertainty_mm = kNaN;
   std::string status;      ///< "ok", "n/a" (method does not apply), "failed"
   std::string note;        ///< why n/a or failed
   int contours = 0;        ///< contours fitted
@@ -61,6 +70,8 @@ struct MeanSd {
 MeanSd mean_sd(const std::vector<double>& values);
 
 /// Header line + one line per row (RFC 4180 quoting where needed; NaN -> empty).
+/// Columns in order: truth, scheme, count, seed, method, noise_mm,
+/// noise_kind, uncertainty_mm, status, then the counts, scores and note.
 std::string rows_csv(const std::vector<Row>& rows);
 
 /// What the Markdown header says about the run.
@@ -70,23 +81,44 @@ struct RunInfo {
   double wall_s = 0;
   int threads = 1;
   std::string version;
+  std::vector<std::string> notes;  ///< further paragraphs for the header (e.g. the noise model, the fits' uncertainty)
 };
 
-/// study.md: header, pivot tables (rows: contours; columns: scheme × method;
-/// cells: mean ± sd over all truths and seeds) of the mean, p95 and
-/// Hausdorff distances (and Dice and volume difference when present), the
-/// long table by scheme × count × method (mean ± sd of every score, ok /
-/// n/a / failed counts, watertight count, fit time) and, for more than one
-/// truth, the same long table per truth (sd over seeds).
+/// study.md: header, then
+/// - with more than one noise condition (noise kind × level): the noise
+///   tables (rows: [scheme ×] [count ×] noise kind × sigma; columns: the
+///   methods, vspring once per uncertainty (see plot_data); cells: mean ± sd over all truths and seeds) of
+///   the mean and Hausdorff distances and Dice (when present), and, for more
+///   than one count, the convergence table of the mean distance per noise
+///   condition;
+/// - otherwise the convergence pivot tables (rows: contours; columns:
+///   scheme × method; cells as above) of the mean, p95 and Hausdorff
+///   distances (and Dice and volume difference when present);
+/// then the long table by scheme × count × [noise condition ×] method (mean
+/// ± sd of every score, ok / n/a / failed counts, watertight count, fit time)
+/// and, for more than one truth, the same long table per truth (sd over
+/// seeds).
 std::string study_markdown(const std::vector<Row>& rows, const RunInfo& info);
 
-/// Data of the convergence plot: one gnuplot data block per (scheme,
-/// method) in the order of series_titles(), columns: count, mean, sd of the
-/// symmetric mean distance, mean, sd of the Hausdorff distance.
+/// Whether the plot is against the noise sigma: the rows hold more than one
+/// noise level (Row::noise_level). Otherwise it is against the number of
+/// contours.
+bool plot_against_noise(const std::vector<Row>& rows);
+/// Data of the plot: one gnuplot data block per series (those with at least
+/// one scored case) in the order of series_titles(), columns: x, mean, sd of
+/// the symmetric mean distance, mean, sd of the Hausdorff distance. Against
+/// the number of contours (x = count) a series is a scheme × method × noise
+/// condition; against the noise (x = sigma) a scheme × count × method ×
+/// noise kind. Methods are named as in the tables: "vspring σ=0.5" and
+/// "vspring exact" (uncertainty 0) when vspring ran at more than one
+/// uncertainty, else "vspring"; other methods by name.
 std::string plot_data(const std::vector<Row>& rows);
 std::vector<std::string> series_titles(const std::vector<Row>& rows);
-/// A gnuplot script that draws `data_path` into `png_path` (pngcairo, two
-/// panels: mean and Hausdorff distance against the number of contours, log y).
+/// A gnuplot script that draws `data_path` into `png_path` (pngcairo, log
+/// y): against the number of contours, two panels (mean and Hausdorff
+/// distance); against the noise sigma (plot_against_noise), the same two
+/// panels for every scheme × count, one line per method × noise kind and one
+/// legend below. Series without a scored case are left out.
 std::string plot_script(const std::vector<Row>& rows, const std::string& data_path, const std::string& png_path,
                         const std::string& title);
 

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cctype>
 #include <climits>
+#include <cmath>
 #include <map>
 #include <set>
 #include <sstream>
@@ -103,13 +104,16 @@ void check_units(const Reader& r, const json& m, const std::string& path) {
   r.fail(p, "only \"mm\" is supported, " + got(v));
 }
 
-/// The "trusmesh" member written by serialize_markups: {"contour_id", "plane"}.
+/// The "trusmesh" member written by serialize_markups: {"contour_id",
+/// "uncertainty_mm" (only if the contour has one), "plane"}.
 void read_trusmesh(const Reader& r, const json& t, const std::string& path, Space space, Contour& c, bool& has_id) {
   r.object(t, path);
   if (t.contains("contour_id")) {
     c.id = r.integer(t.at("contour_id"), path + ".contour_id", 1, INT_MAX);
     has_id = true;
   }
+  if (t.contains("uncertainty_mm"))
+    c.uncertainty_mm = r.number_at_least(t.at("uncertainty_mm"), path + ".uncertainty_mm", 0, false);
   if (t.contains("plane")) {
     const std::string pp = path + ".plane";
     const json& p = r.object(t.at("plane"), pp);
@@ -249,6 +253,11 @@ json markups_json(const Session& s, Space space) {
     m["measurements"] = json::array();
     json t = json::object();
     t["contour_id"] = c.id;
+    if (c.uncertainty_mm) {
+      if (!std::isfinite(*c.uncertainty_mm) || !(*c.uncertainty_mm >= 0))
+        throw std::invalid_argument("cannot save the markups: " + name + ".uncertainty_mm is negative or not finite");
+      t["uncertainty_mm"] = *c.uncertainty_mm;
+    }
     if (c.plane) {
       if (!c.plane->normal.allFinite() || !(c.plane->normal.norm() > 1e-12))
         throw std::invalid_argument("cannot save the markups: " + name + ".plane.normal is zero or not finite");

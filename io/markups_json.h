@@ -31,9 +31,9 @@ bool looks_like_markups(const std::string& text);
 /// another schema than markups-schema-v1.x.y (a newer major version says
 /// so), a markup type other than Curve/ClosedCurve, a coordinate system
 /// other than LPS/RAS, units other than mm, fewer than 2 defined points in a
-/// curve, non-finite or absurd (beyond +-1e5 mm) coordinates. Contour ids
-/// and slice planes written by write_markups (a "trusmesh" member of each
-/// markup, ignored by Slicer) are read back; other contours get ids 1, 2, ...
+/// curve, non-finite or absurd (beyond +-1e5 mm) coordinates. Contour ids,
+/// uncertainties (mm, >= 0) and slice planes written by write_markups (a
+/// "trusmesh" member of each markup, ignored by Slicer) are read back; other contours get ids 1, 2, ...
 /// after the largest id in the file.
 Session parse_markups(const std::string& json_text, const std::string& source_name);
 
@@ -43,11 +43,12 @@ Session read_markups(const std::string& path);
 /// The session's contours as markups JSON text, coordinates in `space`
 /// (shortest round-trip decimals: LPS -> file -> LPS is bit-exact). Each
 /// contour is one markup: "ClosedCurve" if closed, else "Curve", named
-/// "contour-<id>", with a "trusmesh" member keeping its id and plane. The
-/// image reference, display settings, fit options and unknown fields of the
-/// session are not written. Throws std::invalid_argument for what could not
-/// be read back (a non-finite or absurd coordinate, fewer than 2 points, an
-/// id <= 0 or repeated).
+/// "contour-<id>", with a "trusmesh" member keeping its id, its
+/// uncertainty_mm (if set) and plane. The image reference, display settings,
+/// default uncertainty, fit options and unknown fields of the session are
+/// not written. Throws std::invalid_argument for what could not be read back
+/// (a non-finite or absurd coordinate, fewer than 2 points, an id <= 0 or
+/// repeated, a negative or non-finite uncertainty).
 std::string serialize_markups(const Session& session, Space space = Space::LPS);
 
 /// Writes serialize_markups atomically (see io/atomic_file.h): on any

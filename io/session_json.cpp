@@ -28,10 +28,10 @@ using json_detail::Reader;
 
 constexpr const char* kFormat = "trusmesh.session";
 
-const std::set<std::string> kTopKeys = {"format", "version", "units", "image", "display", "contours", "fit"};
+const std::set<std::string> kTopKeys = {"format", "version", "units", "image", "display", "uncertainty_mm", "contours", "fit"};
 const std::set<std::string> kImageKeys = {"path", "sha256"};
 const std::set<std::string> kDisplayKeys = {"window", "level"};
-const std::set<std::string> kContourKeys = {"id", "closed", "plane", "points"};
+const std::set<std::string> kContourKeys = {"id", "closed", "uncertainty_mm", "plane", "points"};
 const std::set<std::string> kFitKeys = {"resolution",        "levels",         "normal_spring",  "tangential_spring",
                                         "external_spring",   "sample_spacing_mm", "tolerance_mm", "max_iterations",
                                         "robust",            "robust_scale_mm",
@@ -59,6 +59,7 @@ Contour read_contour(const Reader& r, const json& c, const std::string& path) {
   r.object(c, path);
   Contour out;
   if (c.contains("closed")) out.closed = r.boolean(c.at("closed"), path + ".closed");
+  if (c.contains("uncertainty_mm")) out.uncertainty_mm = r.number_at_least(c.at("uncertainty_mm"), path + ".uncertainty_mm", 0, false);
   if (c.contains("plane")) {
     const std::string pp = path + ".plane";
     const json& p = r.object(c.at("plane"), pp);
@@ -136,6 +137,17 @@ void add_extras(json& obj, const ExtraFields& extra, const std::set<std::string>
   }
 }
 
+/// An uncertainty sigma (mm) as written: finite and >= 0, or the session
+/// could not be read back.
+double uncertainty_value(double mm, const std::string& what) {
+  if (!std::isfinite(mm)) throw std::invalid_argument("cannot save the session: " + what + " is not finite");
+  if (mm < 0) throw std::invalid_argument("cannot save the session: " + what + " is " + json_detail::fmt(mm) + " (must be >= 0)");
+  return mm;
+}
+
+/// Every FitOptions field except the observer and uncertainty_mm (a
+/// session's default sigma is the top-level "uncertainty_mm", not part of
+/// "fit", so that an old session's "fit" object re-saves unchanged).
 json fit_json(const vspring::FitOptions& o) {
   json f = json::object();
   f["resolution"] = o.resolution;
@@ -173,6 +185,7 @@ json session_json(const Session& s) {
     add_extras(d, s.display->extra, kDisplayKeys, "display");
     root["display"] = d;
   }
+  if (s.uncertainty_mm) root["uncertainty_mm"] = uncertainty_value(*s.uncertainty_mm, "uncertainty_mm");
   json contours = json::array();
   std::set<int> ids;
   for (size_t i = 0; i < s.contours.size(); ++i) {
@@ -183,6 +196,7 @@ json session_json(const Session& s) {
     json cj = json::object();
     cj["id"] = c.id;
     cj["closed"] = c.closed;
+    if (c.uncertainty_mm) cj["uncertainty_mm"] = uncertainty_value(*c.uncertainty_mm, name + ".uncertainty_mm");
     if (c.plane) {
       json p = json::object();
       p["origin"] = point_json(c.plane->origin, name + ".plane.origin");
@@ -255,6 +269,7 @@ Session parse_session(const std::string& json_text, const std::string& source_na
     disp.extra = Reader::extras(d, kDisplayKeys);
     s.display = disp;
   }
+  if (root.contains("uncertainty_mm")) s.uncertainty_mm = r.number_at_least(root.at("uncertainty_mm"), "uncertainty_mm", 0, false);
 
   if (!root.contains("contours")) r.fail("contours", "missing (a session without contours has \"contours\": [])");
   const json& contours = r.array(root.at("contours"), "contours");

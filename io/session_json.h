@@ -22,7 +22,9 @@ namespace trusmesh::io {
 /// units ("mm" only), types, finite coordinates within +-1e5 mm, at least 2
 /// points per contour, positive unique contour ids (missing ids get the next
 /// free one: 1 + the largest id in the file, in file order), non-zero plane
-/// normals (normalised to unit length), and the ranges of the "fit" options.
+/// normals (normalised to unit length), uncertainties ("uncertainty_mm" of a
+/// contour and of the session: numbers >= 0, mm), and the ranges of the "fit"
+/// options.
 /// An empty "contours" array is valid (a new session); a missing one is not.
 Session parse_session(const std::string& json_text, const std::string& source_name);
 
@@ -36,10 +38,13 @@ Session read_session(const std::string& path);
 /// The session as JSON text (pretty-printed, newline at the end): known
 /// fields in a fixed order, then the unknown fields kept from reading. The
 /// "fit" object is written only if session.has_fit, and then with every
-/// FitOptions field (observer excepted), so the file records the options in
-/// full. Throws std::invalid_argument for a session that could not be read
-/// back: a non-finite coordinate, a contour id <= 0 or repeated, an
-/// ExtraFields value that is not valid JSON or whose key is a known field.
+/// FitOptions field (observer and uncertainty_mm excepted), so the file
+/// records the options in full. The "uncertainty_mm" of a contour and of the
+/// session are written only when set (std::optional), so a session without
+/// them re-saves without them. Throws std::invalid_argument for a session
+/// that could not be read back: a non-finite coordinate, a contour id <= 0
+/// or repeated, a negative or non-finite uncertainty, an ExtraFields value
+/// that is not valid JSON or whose key is a known field.
 std::string serialize_session(const Session& session);
 
 /// Writes serialize_session(session) to `out`.
@@ -52,7 +57,9 @@ void write_session(std::ostream& out, const Session& session);
 void write_session(const std::string& path, const Session& session);
 
 /// The "fit" object of a session as compact JSON text, every field of
-/// `options` except the observer (what a session or a fit report stores).
+/// `options` except the observer and uncertainty_mm (what a session or a fit
+/// report stores; a session's default sigma is its top-level
+/// "uncertainty_mm", and `trusmesh fit --report` adds the one it used).
 std::string serialize_fit_options(const vspring::FitOptions& options);
 
 /// SHA-256 of a byte string, lowercase hex (64 characters).

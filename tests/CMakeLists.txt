@@ -71,6 +71,10 @@ trusmesh_test(slicer_interop_test SOURCES slicer_interop_test.cpp LIBS trusmesh_
 trusmesh_test(fuzz_findings_test SOURCES fuzz_findings_test.cpp LIBS trusmesh_io)  # tests/fuzz/corpus/*/finding-*
 add_dependencies(slicer_interop_test trusmesh)
 
+# --- issue 10: contour uncertainty in sessions and `trusmesh fit --uncertainty`; conflicts in the report ---
+trusmesh_test(uncertainty_cli_test SOURCES uncertainty_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(uncertainty_cli_test trusmesh)  # runs `trusmesh fit`
+
 # --- studio (app/studio) ----------------------------------------------------
 # The reslicer test is VTK only (headless); the GUI tests (label gui) need an
 # X server: scripts/test.sh runs them under xvfb-run with Mesa llvmpipe.

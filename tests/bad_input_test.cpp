@@ -260,6 +260,8 @@ TEST_F(BadInput, Sessions) {
        "plane", false, false, "fit"},
       {"zero resolution", "res0.json", session("[]", ", \"fit\": {\"resolution\": 0}"), "fit.resolution"},
       {"negative spacing option", "neg.json", session("[]", ", \"fit\": {\"sample_spacing_mm\": -1}"), "fit.sample_spacing_mm"},
+      {"negative contour uncertainty", "sigma.json", session("[{\"uncertainty_mm\": -0.5, \"points\": " + tri + "}]"),
+       "contours[0].uncertainty_mm: must be >= 0"},
       {"duplicate contour id", "dup.json", session("[{\"id\": 3, \"points\": " + tri + "}, {\"id\": 3, \"points\": " + tri + "}]"),
        "contours[1].id: duplicate id 3"},
       {"zero plane normal", "normal.json",

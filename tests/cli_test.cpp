@@ -141,8 +141,11 @@ TEST_F(Cli, FitWritesMeshAndReport) {
   const auto j = nlohmann::json::parse(slurp(report));
   for (const char* key : {"quads", "triangles", "vertices", "iterations", "fit_ms", "residual_rms_mm", "residual_max_mm",
                           "volume_ml", "area_mm2", "watertight", "self_intersections", "converged", "contours",
-                          "contour_points", "warnings", "options", "session", "output", "trusmesh_version"})
+                          "contour_points", "contour_ids", "contour_uncertainty_mm", "contour_weights", "conflicts",
+                          "warnings", "options", "session", "output", "trusmesh_version"})
     EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["options"].contains("uncertainty_mm"));
+  EXPECT_EQ(j["contour_ids"], nlohmann::json({1, 2, 3, 4, 5, 6, 7, 8}));
   EXPECT_EQ(j["quads"], 6 * 5 * 5 * 4);  // --resolution 5, --levels 1 override the session's 6 and 0
   EXPECT_EQ(j["triangles"], 2 * 6 * 5 * 5 * 4);
   EXPECT_EQ(j["options"]["resolution"], 5);

@@ -46,6 +46,7 @@ TEST(Fit, SphereFromThreeOrthogonalCircles) {
   for (int levels : {0, 1, 2}) {
     FitOptions o;
     o.levels = levels;
+    o.uncertainty_mm = 0;  // exact circles: interpolate them
     const FitResult r = fit_contours(three_circles(c, 20), o);
     const QuadMesh& m = r.mesh;
     EXPECT_EQ(m.F.rows(), 384 << (2 * levels));
@@ -143,12 +144,60 @@ TEST(Fit, DisplacedContourIsOutvotedByTheContoursCrossingIt) {
   cs.push_back(circle(8.0 * u, R, u, v));
   const FitResult r = fit_contours(cs);
   ASSERT_EQ(r.report.contour_weights.size(), 7u);
-  EXPECT_LT(r.report.contour_weights[6], 0.1);
+  EXPECT_LT(r.report.contour_weights[6], 0.5);
   for (int k = 0; k < 6; ++k) EXPECT_GT(r.report.contour_weights[static_cast<size_t>(k)], 0.8) << k;
   EXPECT_NEAR(mean_radius(r.mesh, Eigen::Vector3d::Zero()), R, 0.5);
+  // Down-weighted only where it disagrees: the shifted circle meets the
+  // sphere at two places; its points there keep their weight, its points
+  // far off it count (almost) nothing.
+  ASSERT_EQ(r.report.point_weights.size(), 7u);
+  int near_kept = 0, near_total = 0, far_dropped = 0, far_total = 0;
+  for (Eigen::Index p = 0; p < cs[6].points.rows(); ++p) {
+    const double off = std::abs(cs[6].points.row(p).norm() - R);
+    const double w = r.report.point_weights[6][static_cast<size_t>(p)];
+    if (off < 0.3) { ++near_total; near_kept += w > 0.5; }
+    if (off > 4.0) { ++far_total; far_dropped += w < 0.1; }
+  }
+  ASSERT_GT(near_total, 0);
+  ASSERT_GT(far_total, 0);
+  EXPECT_GE(near_kept, near_total * 8 / 10) << near_kept << " of " << near_total;
+  EXPECT_GE(far_dropped, far_total * 2 / 3) << far_dropped << " of " << far_total;
+  // Conflicts name it by its 1-based id (7), never a 0-based index.
+  ASSERT_FALSE(r.report.conflicts.empty());
+  for (const Conflict& k : r.report.conflicts) {
+    EXPECT_EQ(k.downweighted, 7);
+    EXPECT_TRUE(k.contour_a == 7 || k.contour_b == 7);
+    EXPECT_GT(k.gap_mm, 2.0);
+  }
   bool warned = false;
-  for (const auto& w : r.report.warnings) warned |= w.find("contour 6 disagrees") != std::string::npos;
+  for (const auto& w : r.report.warnings) warned |= w.find("contour 7 (points") != std::string::npos;
   EXPECT_TRUE(warned);
+}
+
+TEST(Fit, ZeroUncertaintyInterpolatesAndLargerSmooths) {
+  // sigma = 0 reproduces exact interpolation; a larger sigma lets the
+  // surface average contours that disagree by less than their noise.
+  const std::vector<Contour> cs = three_circles(Eigen::Vector3d::Zero(), 20);
+  FitOptions exact;
+  exact.uncertainty_mm = 0;
+  const FitResult r0 = fit_contours(cs, exact);
+  EXPECT_LT(r0.report.residual_rms_mm, 0.1);
+  EXPECT_NEAR(r0.report.contour_uncertainty_mm[0], 0.0, 0);
+  // A contour's own sigma wins over the option.
+  std::vector<Contour> own = cs;
+  own[1].uncertainty_mm = 2.0;
+  const FitResult r1 = fit_contours(own, exact);
+  EXPECT_EQ(r1.report.contour_uncertainty_mm[1], 2.0);
+  EXPECT_EQ(r1.report.contour_uncertainty_mm[0], 0.0);
+  // Bad sigma: a typed error naming the contour by id.
+  own[1].uncertainty_mm = -1;
+  own[1].id = 42;
+  try {
+    fit_contours(own, exact);
+    ADD_FAILURE() << "negative uncertainty accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("contour 42"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Fit, TypedErrorsForBadInput) {
@@ -193,7 +242,7 @@ TEST(Fit, TypedErrorsForBadInput) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.contour(), 2);
     EXPECT_EQ(e.point(), 7);
-    EXPECT_NE(std::string(e.what()).find("contour 2, point 7"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("contour 3, point 8"), std::string::npos) << e.what();
   }
   FitOptions bad;
   bad.levels = 7;

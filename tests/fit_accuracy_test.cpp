@@ -110,9 +110,13 @@ TEST(FitAccuracy, DisplacedContoursDoNotSpoilTheRest) {
     const std::vector<Contour> good(cs.begin(), cs.begin() + 15);
     const vspring::FitResult with = vspring::fit_contours(fit_input(cs));
     const vspring::FitResult without = vspring::fit_contours(fit_input(good));
-    EXPECT_LT(with.report.contour_weights[15], 0.3) << "seed " << seed;
-    EXPECT_LT(with.report.contour_weights[16], 0.3) << "seed " << seed;
-    for (size_t c = 0; c < 15; ++c) EXPECT_GT(with.report.contour_weights[c], 0.5) << "seed " << seed << " contour " << c;
+    // Weighted down where they disagree (parts of a shifted arc may still
+    // run along the surface and keep their weight); the good ones not.
+    EXPECT_LT(with.report.contour_weights[15], 0.6) << "seed " << seed;
+    EXPECT_LT(with.report.contour_weights[16], 0.6) << "seed " << seed;
+    for (size_t c = 0; c < 15; ++c) EXPECT_GT(with.report.contour_weights[c], 0.8) << "seed " << seed << " contour " << c;
+    for (const vspring::Conflict& k : with.report.conflicts)
+      EXPECT_TRUE(k.downweighted_index == 15 || k.downweighted_index == 16) << "seed " << seed << ": contour index " << k.downweighted_index;
     // Distances from the truth's vertices far from the displaced contours.
     const SurfaceDistance dw(vspring::triangulate(with.mesh)), dwo(vspring::triangulate(without.mesh));
     double sw = 0, swo = 0, mw = 0, mwo = 0;
@@ -152,7 +156,9 @@ TEST(FitAccuracy, RealProstateGlandsFromMSD) {
     std::vector<Contour> cs = partial_contours(truth, 14, 5);
     if (cs.size() > 20) cs.resize(20);
     ASSERT_EQ(cs.size(), 20u) << path;
-    const vspring::FitResult r = vspring::fit_contours(fit_input(cs));
+    vspring::FitOptions exact;
+    exact.uncertainty_mm = 0;  // contours cut exactly from the truth
+    const vspring::FitResult r = vspring::fit_contours(fit_input(cs), exact);
     const Score s = score(truth, r.mesh, true);
     std::printf("%s: %zu contours, mean %.3f mm, p95 %.3f, Hausdorff %.3f mm, Dice %.4f, %.1f ms\n",
                 entry.path().filename().string().c_str(), cs.size(), s.sym.mean, s.sym.p95, s.sym.max, s.dice, r.report.fit_ms);

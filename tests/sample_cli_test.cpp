@@ -3,7 +3,11 @@
 // the truth (<= 0.05 mm) and on its contour's plane; scheme 1 cuts parallel
 // yz planes (normal x) with full loops; scheme 2 full loops on oblique
 // planes; scheme 3 one or two open arcs of 25-60 % of the plane's loop. The
-// output is a version-1 session that loads.
+// output is a version-1 session that loads. White noise stays in the plane
+// and is the same stream as before hand noise existed; hand noise
+// (--noise-kind hand) moves every point along its contour's in-plane normal
+// only, by an offset of standard deviation --noise that is smooth along the
+// arc over --noise-corr mm, and is deterministic for a seed.
 #include "cli_run.h"
 
 #include "core/session.h"
@@ -60,6 +64,42 @@ double polyline_length(const std::vector<Eigen::Vector3d>& p, bool closed) {
   return l;
 }
 
+/// Per point of `noisy` (the same contours as `clean`, displaced): the offset
+/// along the clean contour's in-plane normal (plane normal x tangent, central
+/// difference, one-sided at open ends). Returns offsets per contour and the
+/// largest part of any displacement that is not along that normal.
+std::vector<std::vector<double>> normal_offsets(const Session& noisy, const Session& clean, double& off_normal) {
+  std::vector<std::vector<double>> out;
+  off_normal = 0;
+  EXPECT_EQ(noisy.contours.size(), clean.contours.size());
+  for (size_t k = 0; k < noisy.contours.size() && k < clean.contours.size(); ++k) {
+    const Contour& a = noisy.contours[k];
+    const Contour& b = clean.contours[k];
+    EXPECT_EQ(a.points.size(), b.points.size()) << "contour " << a.id;
+    if (a.points.size() != b.points.size() || !b.plane) continue;
+    const size_t m = b.points.size();
+    std::vector<double> o;
+    for (size_t i = 0; i < m; ++i) {
+      const size_t lo = i == 0 ? (b.closed ? m - 1 : 0) : i - 1, hi = i + 1 == m ? (b.closed ? 0 : m - 1) : i + 1;
+      const Eigen::Vector3d nin = b.plane->normal.cross(b.points[hi] - b.points[lo]).normalized();
+      const Eigen::Vector3d d = a.points[i] - b.points[i];
+      o.push_back(d.dot(nin));
+      off_normal = std::max(off_normal, (d - o.back() * nin).norm());
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+double sd_of(const std::vector<double>& v, double* mean = nullptr) {
+  double s = 0, q = 0;
+  for (double x : v) s += x;
+  const double m = s / static_cast<double>(v.size());
+  for (double x : v) q += (x - m) * (x - m);
+  if (mean) *mean = m;
+  return std::sqrt(q / static_cast<double>(v.size() - 1));
+}
+
 double loop_length(const vspring::Points& loop) {
   double l = 0;
   for (Eigen::Index i = 0; i < loop.rows(); ++i) l += (loop.row((i + 1) % loop.rows()) - loop.row(i)).norm();
@@ -80,7 +120,9 @@ double check_points(const Session& s, const SurfaceDistance& truth, bool on_trut
       EXPECT_LE(std::abs(c.plane->normal.dot(p - c.plane->origin)), 1e-6) << "contour " << c.id << " leaves its plane";
       const double d = truth.distance(p);
       worst = std::max(worst, d);
-      if (on_truth) EXPECT_LE(d, 0.05) << "contour " << c.id;
+      if (on_truth) {
+        EXPECT_LE(d, 0.05) << "contour " << c.id;
+      }
     }
   }
   return worst;
@@ -231,4 +273,126 @@ TEST_F(SampleCli, BadInputExitsTwoNamingTheFile) {
   EXPECT_FALSE(std::filesystem::exists(path("o.json")));
   const CliResult r = run("sample " + sh_quote(kTruth) + " --scheme 4 --count 5 -o " + sh_quote(path("o.json")));
   EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(SampleCli, HandNoiseIsASmoothOffsetAlongTheInPlaneNormal) {
+  const vspring::TriMesh truth = io::read_mesh(kTruth);
+  const SurfaceDistance dist(truth);
+  const double sigma = 1.0;
+  std::vector<double> offsets, steps, steps_short, to_truth;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE(seed);
+    const std::string s = " --seed " + std::to_string(seed);
+    const Session clean = sample(3, 40, s);
+    const Session hand = sample(3, 40, s + " --noise 1 --noise-kind hand");
+    const Session hand_short = sample(3, 40, s + " --noise 1 --noise-kind hand --noise-corr 1");
+    check_points(hand, dist, false);  // every point stays on its contour's plane
+    double off_normal = 0;
+    for (const auto& o : normal_offsets(hand, clean, off_normal)) {
+      offsets.insert(offsets.end(), o.begin(), o.end());
+      for (size_t i = 1; i < o.size(); ++i) steps.push_back(o[i] - o[i - 1]);
+    }
+    EXPECT_LT(off_normal, 1e-9) << "a point moved along its contour or out of its plane";
+    for (const auto& o : normal_offsets(hand_short, clean, off_normal))
+      for (size_t i = 1; i < o.size(); ++i) steps_short.push_back(o[i] - o[i - 1]);
+    EXPECT_LT(off_normal, 1e-9);
+    for (const Contour& c : hand.contours)
+      for (const auto& p : c.points) to_truth.push_back(dist.distance(p));
+  }
+  double mean = 0;
+  const double sd = sd_of(offsets, &mean);
+  // 120 arcs, ~11,000 points: the offset across the boundary has sd sigma, mean ~0.
+  std::printf("hand noise sigma %.2f: offset mean %.3f, sd %.3f over %zu points; step sd %.3f (corr 5 mm), %.3f (corr 1 mm)\n",
+              sigma, mean, sd, offsets.size(), sd_of(steps), sd_of(steps_short));
+  EXPECT_NEAR(sd, sigma, 0.2 * sigma);
+  EXPECT_LT(std::abs(mean), 0.25 * sigma);
+  // Smooth along the arc: neighbouring points (0.5 mm apart) move nearly
+  // together; with a shorter correlation length they move apart more
+  // (Gaussian correlation: step sd = sigma sqrt(1 - exp(-ds^2 / 2 l^2)),
+  // 0.07 sigma at l = 5 mm, 0.34 sigma at l = 1 mm).
+  EXPECT_LT(sd_of(steps), 0.15 * sigma);
+  EXPECT_GT(sd_of(steps_short), 2.5 * sd_of(steps));
+  EXPECT_LT(sd_of(steps_short), 0.5 * sigma);
+  // Distance to the truth: at most the offset (the in-plane normal is
+  // oblique to the surface), of the order of sigma.
+  double q = 0;
+  for (double d : to_truth) q += d * d;
+  const double rms = std::sqrt(q / static_cast<double>(to_truth.size()));
+  std::printf("hand noise sigma %.2f: rms distance to the truth %.3f mm\n", sigma, rms);
+  EXPECT_GT(rms, 0.5 * sigma);
+  EXPECT_LT(rms, 1.2 * sigma);
+}
+
+TEST_F(SampleCli, HandNoiseIsDeterministicAndRecorded) {
+  const std::string out = path("h.json");
+  const CliResult r = run("sample " + sh_quote(kTruth) + " --scheme 2 --count 6 --seed 9 --noise 0.7 --noise-kind hand " +
+                          "--noise-corr 3 -o " + sh_quote(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("hand noise 0.70 mm (correlation 3 mm)"), std::string::npos) << r.out;
+  const nlohmann::json g = nlohmann::json::parse(trusmesh::testing::slurp(out))["generated_by"];
+  EXPECT_EQ(g["noise_kind"], "hand");
+  EXPECT_DOUBLE_EQ(g["noise_mm"].get<double>(), 0.7);
+  EXPECT_DOUBLE_EQ(g["noise_corr_mm"].get<double>(), 3.0);
+  const Session a = io::load_session(out).session;
+  const Session b = sample(2, 6, "--seed 9 --noise 0.7 --noise-kind hand --noise-corr 3");
+  const Session c = sample(2, 6, "--seed 9 --noise 0.7 --noise-kind hand --noise-corr 6");
+  const Session w = sample(2, 6, "--seed 9 --noise 0.7");
+  ASSERT_EQ(a.contours.size(), b.contours.size());
+  ASSERT_EQ(a.contours.size(), w.contours.size());
+  for (size_t i = 0; i < a.contours.size(); ++i) {
+    EXPECT_EQ(a.contours[i].points, b.contours[i].points) << "contour " << a.contours[i].id;
+    EXPECT_NE(a.contours[i].points, c.contours[i].points) << "--noise-corr has no effect";
+    EXPECT_NE(a.contours[i].points, w.contours[i].points) << "hand noise is white noise";
+  }
+}
+
+// The white noise of a seed is what it was before the hand model existed:
+// displacements recorded with the white-noise code of 02a2f41, which the
+// hand model left as it was (libstdc++'s mt19937 and normal_distribution);
+// --noise-kind white is the default and ignores --noise-corr.
+TEST_F(SampleCli, WhiteNoiseIsUnchanged) {
+  const Session clean = sample(3, 4, "--seed 5");
+  const Session white = sample(3, 4, "--seed 5 --noise 0.8");
+  const Session explicit_white = sample(3, 4, "--seed 5 --noise 0.8 --noise-kind white --noise-corr 2");
+  ASSERT_EQ(white.contours.size(), 4u);
+  ASSERT_EQ(clean.contours.size(), 4u);
+  for (size_t i = 0; i < white.contours.size(); ++i)
+    EXPECT_EQ(white.contours[i].points, explicit_white.contours[i].points) << "contour " << white.contours[i].id;
+  double total = 0;
+  for (size_t k = 0; k < white.contours.size(); ++k) {
+    ASSERT_EQ(white.contours[k].points.size(), clean.contours[k].points.size());
+    for (size_t i = 0; i < white.contours[k].points.size(); ++i)
+      total += (white.contours[k].points[i] - clean.contours[k].points[i]).norm();
+  }
+  const auto& p = white.contours[0].points;
+  const auto& q = clean.contours[0].points;
+  const auto& p3 = white.contours[3].points;
+  const auto& q3 = clean.contours[3].points;
+  ASSERT_EQ(p3.size(), 68u);
+  const double tol = 1e-9;
+  EXPECT_NEAR((p[0] - q[0]).x(), -0.015177406478024125, tol);
+  EXPECT_NEAR((p[0] - q[0]).y(), 0.3032935541187243, tol);
+  EXPECT_NEAR((p[0] - q[0]).z(), 0.16710469972275632, tol);
+  EXPECT_NEAR((p[1] - q[1]).x(), 0.18555543232097094, tol);
+  EXPECT_NEAR((p[1] - q[1]).y(), 1.101818443776331, tol);
+  EXPECT_NEAR((p[1] - q[1]).z(), 0.13490758878993603, tol);
+  EXPECT_NEAR((p3.back() - q3.back()).x(), -0.04974741653662562, tol);
+  EXPECT_NEAR((p3.back() - q3.back()).y(), 0.12850322661894253, tol);
+  EXPECT_NEAR((p3.back() - q3.back()).z(), 0.21623548510079615, tol);
+  EXPECT_NEAR(total, 390.8620947001591, 1e-7);
+}
+
+TEST_F(SampleCli, BadNoiseOptionsExitTwoNamingTheOption) {
+  for (const std::string bad : {"--noise-corr 0 --noise-kind hand", "--noise-corr -1 --noise-kind hand",
+                                 "--noise-corr abc --noise-kind hand", "--noise-kind pink"}) {
+    SCOPED_TRACE(bad);
+    const std::string option = bad.substr(0, bad.find(' '));
+    const CliResult r = run("sample " + sh_quote(kTruth) + " --scheme 3 --count 5 --noise 1 " + bad +
+                            " -o " + sh_quote(path("o.json")));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(path("o.json")));
+  }
 }

@@ -1,5 +1,7 @@
 // Tests of io/session_json: exact round trips, kept unknown fields, every
-// error message (file name + JSON path), atomic writes, SHA-256.
+// error message (file name + JSON path), atomic writes, SHA-256; contour
+// uncertainty (issue 10: the optional "uncertainty_mm" of a contour and of
+// the session, old sessions re-saved unchanged, to_fit_input).
 #include "io/session_json.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +13,8 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 using trusmesh::Contour;
@@ -367,7 +371,22 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"fit_tolerance", doc("[]", R"("fit": {"tolerance_mm": -1e-3}, )"), "fit.tolerance_mm: must be > 0"},
         ErrorCase{"fit_iterations", doc("[]", R"("fit": {"max_iterations": 0}, )"), "fit.max_iterations: must be an integer >= 1, got 0"},
         ErrorCase{"fit_robust", doc("[]", R"("fit": {"robust": "yes"}, )"), "fit.robust: expected true or false, got string \"yes\""},
-        ErrorCase{"fit_robust_scale", doc("[]", R"("fit": {"robust_scale_mm": 0}, )"), "fit.robust_scale_mm: must be > 0"}),
+        ErrorCase{"fit_robust_scale", doc("[]", R"("fit": {"robust_scale_mm": 0}, )"), "fit.robust_scale_mm: must be > 0"},
+        ErrorCase{"uncertainty_negative", with_contour3(R"({"uncertainty_mm": -0.5, )" + kP2 + "}"),
+                  "contours[3].uncertainty_mm: must be >= 0, got -0.5"},
+        ErrorCase{"uncertainty_string", doc(R"([{"uncertainty_mm": "1", )" + kP2 + "}]"),
+                  "contours[0].uncertainty_mm: expected a number, got string \"1\""},
+        ErrorCase{"uncertainty_null", doc(R"([{"uncertainty_mm": null, )" + kP2 + "}]"),
+                  "contours[0].uncertainty_mm: expected a number, got null"},
+        ErrorCase{"uncertainty_overflow", doc(R"([{"uncertainty_mm": 1e400, )" + kP2 + "}]"),
+                  "contours[0].uncertainty_mm: not a finite number"},
+        ErrorCase{"uncertainty_nan", doc(R"([{"uncertainty_mm": NaN, )" + kP2 + "}]"),
+                  "contours[0].uncertainty_mm: not a finite number ('NaN'"},
+        ErrorCase{"session_uncertainty_negative", doc("[]", R"("uncertainty_mm": -1, )"), "uncertainty_mm: must be >= 0, got -1"},
+        ErrorCase{"session_uncertainty_type", doc("[]", R"("uncertainty_mm": [0.5], )"),
+                  "uncertainty_mm: expected a number, got an array of 1 value"},
+        ErrorCase{"session_uncertainty_infinite", doc("[]", R"("uncertainty_mm": -Infinity, )"),
+                  "uncertainty_mm: not a finite number ('-Infinity'"}),
     [](const ::testing::TestParamInfo<ErrorCase>& info) { return std::string(info.param.name); });
 
 TEST(SessionJson, NewerVersionMessageIsExact) {
@@ -446,4 +465,147 @@ TEST(Sha256, FileMatchesBytes) {
   EXPECT_EQ(trusmesh::io::sha256_file(path.string()), trusmesh::io::sha256_hex(bytes));
   EXPECT_THROW(trusmesh::io::sha256_file((dir.path / "missing.raw").string()), FileError);
   EXPECT_THROW(trusmesh::io::sha256_file(dir.path.string()), FileError);
+}
+
+// ------------------------------------------------------------ uncertainty (issue 10)
+
+TEST(SessionJsonUncertainty, RoundTripOfBothFields) {
+  Session a = rich_session();
+  a.uncertainty_mm = 0.75;
+  a.contours[0].uncertainty_mm = 0.0;  // exact
+  a.contours[1].uncertainty_mm = 1.0 / 3.0;
+  a.contours[3].uncertainty_mm = -0.0;
+  const std::string text = serialize_session(a);
+  const Session b = parse_session(text, kSource);
+  ASSERT_TRUE(b.uncertainty_mm);
+  EXPECT_EQ(*b.uncertainty_mm, 0.75);
+  ASSERT_TRUE(b.contours[0].uncertainty_mm);
+  EXPECT_EQ(*b.contours[0].uncertainty_mm, 0.0);
+  ASSERT_TRUE(b.contours[1].uncertainty_mm);
+  EXPECT_EQ(*b.contours[1].uncertainty_mm, 1.0 / 3.0);  // bit-exact
+  EXPECT_FALSE(b.contours[2].uncertainty_mm);            // absent stays absent
+  ASSERT_TRUE(b.contours[3].uncertainty_mm);
+  EXPECT_TRUE(std::signbit(*b.contours[3].uncertainty_mm));
+  EXPECT_EQ(serialize_session(b), text);  // stable text
+
+  // Where they are written: the session's default at the top level (not in
+  // "fit"), before "contours"; a contour's after "closed".
+  const auto j = nlohmann::ordered_json::parse(text);
+  EXPECT_EQ(j["uncertainty_mm"], 0.75);
+  EXPECT_FALSE(j["fit"].contains("uncertainty_mm"));
+  EXPECT_EQ(j["fit"].size(), 11u);
+  std::vector<std::string> top, contour;
+  for (const auto& item : j.items()) top.push_back(item.key());
+  for (const auto& item : j["contours"][1].items()) contour.push_back(item.key());
+  EXPECT_EQ(top, (std::vector<std::string>{"format", "version", "units", "image", "display", "uncertainty_mm", "contours", "fit"}));
+  EXPECT_EQ(contour, (std::vector<std::string>{"id", "closed", "uncertainty_mm", "plane", "points"}));
+  EXPECT_FALSE(j["contours"][2].contains("uncertainty_mm"));
+  EXPECT_NE(text.find("\n      \"uncertainty_mm\": 0.0,\n"), std::string::npos) << text.substr(0, 400);
+}
+
+TEST(SessionJsonUncertainty, SessionWithoutThemResavesWithoutTheKeys) {
+  // A file written by the writer before issue 10 has neither key; reading
+  // and saving it again gives the same bytes, without "uncertainty_mm".
+  const std::string old_text = serialize_session(rich_session());
+  ASSERT_EQ(old_text.find("uncertainty_mm"), std::string::npos);
+  const Session s = parse_session(old_text, kSource);
+  EXPECT_FALSE(s.uncertainty_mm);
+  for (const Contour& c : s.contours) EXPECT_FALSE(c.uncertainty_mm);
+  EXPECT_EQ(serialize_session(s), old_text);
+
+  // The same through files: write, read, write again.
+  TempDir dir;
+  const std::string path = (dir.path / "old.json").string();
+  std::ofstream(path, std::ios::binary) << old_text;
+  trusmesh::io::write_session(path, trusmesh::io::read_session(path));
+  EXPECT_EQ(slurp(path), old_text);
+}
+
+TEST(SessionJsonUncertainty, CommittedSessionsResaveByteForByte) {
+  // The committed sessions were written before issue 10: a re-save keeps
+  // every byte (in particular, no new key in "fit").
+  for (const char* name : {"data/synthetic/demo-session.json", "data/synthetic/phantom/session.json"}) {
+    const std::string path = std::string(TRUSMESH_SOURCE_DIR) + "/" + name;
+    const std::string text = slurp(path);
+    ASSERT_FALSE(text.empty()) << path;
+    EXPECT_EQ(serialize_session(trusmesh::io::read_session(path)), text) << name;
+  }
+}
+
+TEST(SessionJsonUncertainty, FitObjectGetsNoNewKey) {
+  // An old session's "fit" object is re-written with the fields it always
+  // had: the session's default sigma is not a "fit" field.
+  Session s = parse_session(doc("[" + kTwoPoints + "]", R"("fit": {"levels": 0}, )"), kSource);
+  s.fit.uncertainty_mm = 2.5;  // a program may set it; it is not stored in "fit"
+  const auto j = nlohmann::json::parse(serialize_session(s));
+  EXPECT_FALSE(j["fit"].contains("uncertainty_mm"));
+  EXPECT_FALSE(j.contains("uncertainty_mm"));
+  EXPECT_EQ(nlohmann::json::parse(trusmesh::io::serialize_fit_options(s.fit)).count("uncertainty_mm"), 0u);
+}
+
+TEST(SessionJsonUncertainty, ReadErrorNamesTheFileAndThePath) {
+  TempDir dir;
+  const std::string path = (dir.path / "bad.json").string();
+  std::ofstream(path) << with_contour3(R"({"uncertainty_mm": -1, )" + kP2 + "}");
+  try {
+    trusmesh::io::read_session(path);
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": contours[3].uncertainty_mm: must be >= 0, got -1");
+  }
+  std::ofstream(path) << doc("[]", R"("uncertainty_mm": true, )");
+  try {
+    trusmesh::io::read_session(path);
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": uncertainty_mm: expected a number, got boolean true");
+  }
+}
+
+TEST(SessionJsonUncertainty, UnreadableValuesAreRefusedOnSave) {
+  TempDir dir;
+  const fs::path path = dir.path / "s.json";
+  trusmesh::io::write_session(path.string(), rich_session());
+  const std::string before = slurp(path);
+  for (double bad : {-0.5, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    Session c = rich_session();
+    c.contours[2].uncertainty_mm = bad;
+    EXPECT_THROW(trusmesh::io::write_session(path.string(), c), std::invalid_argument) << bad;
+    Session t = rich_session();
+    t.uncertainty_mm = bad;
+    EXPECT_THROW(trusmesh::io::write_session(path.string(), t), std::invalid_argument) << bad;
+  }
+  EXPECT_EQ(slurp(path), before);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()), 1);
+}
+
+TEST(SessionJsonUncertainty, ToFitInputCarriesIdsAndUncertainty) {
+  // A contour's own sigma wins, then the session's default, else NaN (the
+  // fit's FitOptions::uncertainty_mm applies). Ids are the session's.
+  const std::string p = R"("points": [[0, 0, 0], [1, 0, 0]])";
+  const std::string contours = "[{\"id\": 4, \"uncertainty_mm\": 0, " + p + "}, {\"id\": 9, " + p + "}, {" + p +
+                               "}, {\"id\": 2, \"uncertainty_mm\": 1.25, " + p + "}]";
+  Session s = parse_session(doc(contours, R"("uncertainty_mm": 0.8, )"), kSource);
+  auto in = trusmesh::to_fit_input(s);
+  ASSERT_EQ(in.size(), 4u);
+  EXPECT_EQ(in[0].id, 4);
+  EXPECT_EQ(in[1].id, 9);
+  EXPECT_EQ(in[2].id, 10);  // the next free id
+  EXPECT_EQ(in[3].id, 2);
+  EXPECT_EQ(in[0].uncertainty_mm, 0.0);
+  EXPECT_EQ(in[1].uncertainty_mm, 0.8);
+  EXPECT_EQ(in[2].uncertainty_mm, 0.8);
+  EXPECT_EQ(in[3].uncertainty_mm, 1.25);
+  EXPECT_EQ(trusmesh::effective_uncertainty(s, 1, 3.0), 0.8);
+  EXPECT_EQ(trusmesh::effective_uncertainty(s, 3, 3.0), 1.25);
+
+  s.uncertainty_mm.reset();  // no session default: NaN, or the caller's fallback
+  in = trusmesh::to_fit_input(s);
+  EXPECT_EQ(in[0].uncertainty_mm, 0.0);
+  EXPECT_TRUE(std::isnan(in[1].uncertainty_mm));
+  EXPECT_TRUE(std::isnan(in[2].uncertainty_mm));
+  EXPECT_EQ(in[3].uncertainty_mm, 1.25);
+  EXPECT_EQ(trusmesh::effective_uncertainty(s, 1, 3.0), 3.0);
+  EXPECT_EQ(in[1].points.rows(), 2);
+  EXPECT_EQ(in[1].points(1, 0), 1.0);
 }

@@ -265,3 +265,42 @@ TEST_F(SlicerInterop, MeshExportedInRasIsFlippedAndSaysSo) {
     EXPECT_LE(drift, tol) << ext;
   }
 }
+
+TEST_F(SlicerInterop, ContourUncertaintySurvivesMarkups) {
+  // A contour's own uncertainty_mm (issue 10) is kept in the markup's
+  // "trusmesh" member; `convert` warns that the session's default is not.
+  trusmesh::Session s;
+  s.uncertainty_mm = 0.8;
+  int id = 3;
+  for (const Drawn& d : drawn_contours()) {
+    trusmesh::Contour c;
+    c.id = id++;
+    c.closed = d.closed;
+    c.points = d.lps;
+    s.contours.push_back(c);
+  }
+  s.contours[0].uncertainty_mm = 0.0;
+  s.contours[2].uncertainty_mm = 1.25;
+  trusmesh::io::write_session(path("session.json"), s);
+  ASSERT_EQ(run({"convert", path("session.json"), path("out.mrk.json"), "--ras"}), 0);
+  EXPECT_NE(slurp(path(".err")).find("default uncertainty"), std::string::npos) << slurp(path(".err"));
+  const json m = json::parse(slurp(path("out.mrk.json")));
+  EXPECT_EQ(m["markups"][2]["trusmesh"]["uncertainty_mm"], 1.25);
+  EXPECT_FALSE(m["markups"][1]["trusmesh"].contains("uncertainty_mm"));
+
+  const trusmesh::Session back = trusmesh::io::read_markups(path("out.mrk.json"));
+  ASSERT_EQ(back.contours.size(), s.contours.size());
+  for (size_t k = 0; k < s.contours.size(); ++k) EXPECT_EQ(back.contours[k].uncertainty_mm, s.contours[k].uncertainty_mm) << k;
+  EXPECT_FALSE(back.uncertainty_mm);
+
+  std::string bad = slurp(path("out.mrk.json"));
+  const std::string key = "\"uncertainty_mm\": 1.25";
+  ASSERT_NE(bad.find(key), std::string::npos);
+  bad.replace(bad.find(key), key.size(), "\"uncertainty_mm\": -1");
+  try {
+    trusmesh::io::parse_markups(bad, "bad.mrk.json");
+    ADD_FAILURE() << "no error";
+  } catch (const trusmesh::io::FileError& e) {
+    EXPECT_EQ(std::string(e.what()), "bad.mrk.json: markups[2].trusmesh.uncertainty_mm: must be >= 0, got -1");
+  }
+}

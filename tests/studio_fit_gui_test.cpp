@@ -3,7 +3,12 @@
 // planes give a watertight surface whose volume in the Fit panel equals
 // `trusmesh fit` on the saved session; undo/redo of contours and of fit
 // settings re-fit; "next plane" (N) crosses the least-supported region; the
-// surface's outline in the 2D view lies where the mesh cuts the plane.
+// surface's outline in the 2D view lies where the mesh cuts the plane; the
+// contour uncertainty is edited (and undone) in the Fit panel; a displaced
+// contour's conflict is listed, and clicking it selects both contours, goes
+// to the down-weighted one's plane and marks the stretch in dashed red.
+#include "app/studio/contour_panel.h"
+#include "app/studio/fit_panel.h"
 #include "app/studio/fit_worker.h"
 #include "app/studio/live_fit.h"
 #include "app/studio/main_window.h"
@@ -23,17 +28,24 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <QAbstractButton>
 #include <QApplication>
 #include <QCheckBox>
+#include <QDoubleSpinBox>
+#include <QGroupBox>
 #include <QPushButton>
 #include <QElapsedTimer>
 #include <QLabel>
+#include <QListWidget>
 #include <QMessageBox>
 #include <QProcess>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSpinBox>
+#include <QScrollArea>
+#include <QScrollBar>
 #include <QSurfaceFormat>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QVTKOpenGLNativeWidget.h>
@@ -44,11 +56,14 @@
 #include <vtkScalarBarActor.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <random>
+#include <set>
 
 using namespace trusmesh;
 using namespace trusmesh::studio;
@@ -120,6 +135,64 @@ nlohmann::json cli_fit(const QString& session) {
   nlohmann::json j;
   if (in) in >> j;
   return j;
+}
+
+// The conflict mark's red (kConflictColor): nothing else in the 2D view has
+// it; in 3D only the support colours come near, so hide the surface there.
+bool is_mark_red(QRgb c) { return qRed(c) >= 200 && qGreen(c) <= 70 && qBlue(c) <= 70; }
+
+std::vector<Eigen::Vector2i> red_pixels(const QImage& img) {
+  std::vector<Eigen::Vector2i> px;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x)
+      if (is_mark_red(img.pixel(x, y))) px.emplace_back(x, y);
+  return px;
+}
+
+double distance_to_polyline(const Eigen::Vector2d& q, const std::vector<Eigen::Vector2d>& line) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector2d a = line[i], d = line[i + 1] - line[i];
+    const double t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * d - q).norm());
+  }
+  return best;
+}
+
+// The demo session (15 partial contours of the prostate-like truth on 9
+// planes, core/shapes.h), moved from its centre (10, -20, 35) mm into the
+// test volume at `centre`, with the second half of its longest contour
+// displaced 12 mm outward along the contour's in-plane normal (a hand that
+// slipped; the step is smoothed over 4 points). `displaced`: that contour's id.
+Session conflicting_session(const Eigen::Vector3d& centre, int& displaced) {
+  Session s = demo_session();
+  const Eigen::Vector3d shift = centre - Eigen::Vector3d(10, -20, 35);
+  for (Contour& c : s.contours) {
+    for (auto& p : c.points) p += shift;
+    if (c.plane) c.plane->origin += shift;
+  }
+  size_t longest = 0;
+  for (size_t i = 0; i < s.contours.size(); ++i)
+    if (s.contours[i].points.size() > s.contours[longest].points.size()) longest = i;
+  Contour& c = s.contours[longest];
+  displaced = c.id;
+  const Eigen::Vector3d n = c.plane->normal.normalized();
+  const std::vector<Eigen::Vector3d> pts = c.points;
+  const int m = static_cast<int>(pts.size());
+  std::vector<Eigen::Vector3d> across(pts.size());
+  double outward = 0;
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector3d t = (pts[static_cast<size_t>(std::min(i + 1, m - 1))] - pts[static_cast<size_t>(std::max(i - 1, 0))]).normalized();
+    across[static_cast<size_t>(i)] = n.cross(t).normalized();
+    outward += across[static_cast<size_t>(i)].dot(pts[static_cast<size_t>(i)] - centre);
+  }
+  const double sign = outward >= 0 ? 1.0 : -1.0;
+  for (int i = m / 2; i < m; ++i) {
+    const double u = std::min(1.0, (i - m / 2) / 4.0);
+    const double w = u * u * (3 - 2 * u);
+    c.points[static_cast<size_t>(i)] = pts[static_cast<size_t>(i)] + sign * 12.0 * w * across[static_cast<size_t>(i)];
+  }
+  return s;
 }
 
 class LiveFitStudio : public ::testing::Test {
@@ -308,6 +381,381 @@ TEST_F(LiveFitStudio, UndoAndRedoOfContoursAndFitSettingsRefitTheSurface) {
   EXPECT_EQ(session().fit.resolution, vspring::FitOptions{}.resolution);
   ASSERT_TRUE(live()->waitForFit());
   EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v3, 1e-12 * v3);
+}
+
+// The Fit panel's uncertainty sigma is the session's default (unset: the
+// hand-drawn default, marked so); an edit is one undoable change that re-fits
+// and is saved at the session's top level.
+TEST_F(LiveFitStudio, EditingTheUncertaintyChangesTheSessionDefaultUndoablyAndRefits) {
+  draw_three();
+  ASSERT_TRUE(live()->waitForFit());
+  FitPanel* panel = live()->panel();
+  QDoubleSpinBox* sigma = panel->uncertaintySpin();
+  ASSERT_FALSE(session().uncertainty_mm.has_value());
+  EXPECT_DOUBLE_EQ(sigma->value(), vspring::kHandDrawnUncertaintyMm);
+  EXPECT_TRUE(panel->uncertaintyNote()->isVisibleTo(panel));
+  EXPECT_TRUE(panel->uncertaintyNote()->text().contains("default")) << panel->uncertaintyNote()->text().toStdString();
+  EXPECT_EQ(sigma->minimum(), 0.0);
+  EXPECT_EQ(sigma->maximum(), 5.0);
+  EXPECT_DOUBLE_EQ(sigma->singleStep(), 0.1);
+  const auto before = live()->fittedOutcome();
+  ASSERT_TRUE(before);
+  const double v_default = before->stats.volume_ml();
+
+  // One arrow-key step up: 0.6 mm, into the session, and the fit runs again.
+  const quint64 gen = live()->worker()->generation();
+  sigma->setFocus();
+  QTest::keyClick(sigma, Qt::Key_Up);
+  ASSERT_TRUE(session().uncertainty_mm.has_value());
+  EXPECT_NEAR(*session().uncertainty_mm, vspring::kHandDrawnUncertaintyMm + 0.1, 1e-9);
+  EXPECT_FALSE(panel->uncertaintyNote()->isVisibleTo(panel));
+  EXPECT_GT(live()->worker()->generation(), gen);
+  EXPECT_TRUE(w->sessionModel()->dirty());
+  ASSERT_TRUE(live()->waitForFit());
+  const auto edited = live()->fittedOutcome();
+  ASSERT_TRUE(edited);
+  EXPECT_EQ(edited->uncertainty_mm, session().uncertainty_mm);
+  for (double u : edited->fit.report.contour_uncertainty_mm) EXPECT_NEAR(u, *session().uncertainty_mm, 1e-12);
+  // The studio fitted with it: the same surface as a fit of the session here.
+  const double v_edit = vspring::mesh_stats(reference_fit().mesh).volume_ml();
+  EXPECT_NEAR(edited->stats.volume_ml(), v_edit, 1e-9 * v_edit);
+
+  // Saved at the session's top level (and `trusmesh fit` reads it there).
+  const QString path = g_tmp->filePath("uncertainty.json");
+  ASSERT_TRUE(w->saveSession(path));
+  const Session saved = io::read_session(path.toStdString());
+  ASSERT_TRUE(saved.uncertainty_mm.has_value());
+  EXPECT_NEAR(*saved.uncertainty_mm, *session().uncertainty_mm, 1e-12);
+
+  // Ctrl+Z: unset again (the panel shows the default, marked), and the fit follows.
+  key(*w, Qt::Key_Z, Qt::ControlModifier);
+  EXPECT_FALSE(session().uncertainty_mm.has_value());
+  EXPECT_DOUBLE_EQ(sigma->value(), vspring::kHandDrawnUncertaintyMm);
+  EXPECT_TRUE(panel->uncertaintyNote()->isVisibleTo(panel));
+  EXPECT_EQ(session().contours.size(), 3u);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_FALSE(live()->fittedOutcome()->uncertainty_mm.has_value());
+  EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v_default, 1e-12 * v_default);
+  // Ctrl+Shift+Z: back.
+  key(*w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+  ASSERT_TRUE(session().uncertainty_mm.has_value());
+  EXPECT_NEAR(sigma->value(), *session().uncertainty_mm, 1e-9);
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v_edit, 1e-12 * v_edit);
+
+  // 0 = exact interpolation: a value the fit takes as it is.
+  sigma->setValue(0.0);
+  ASSERT_TRUE(session().uncertainty_mm.has_value());
+  EXPECT_EQ(*session().uncertainty_mm, 0.0);
+  ASSERT_TRUE(live()->waitForFit());
+  for (double u : live()->fittedOutcome()->fit.report.contour_uncertainty_mm) EXPECT_EQ(u, 0.0);
+
+  // Defaults unsets it along with the springs, as one undo step.
+  panel->resolutionSpin()->setValue(6);
+  panel->defaultsButton()->click();
+  EXPECT_FALSE(session().uncertainty_mm.has_value());
+  EXPECT_EQ(session().fit.resolution, vspring::FitOptions{}.resolution);
+  key(*w, Qt::Key_Z, Qt::ControlModifier);
+  EXPECT_EQ(session().fit.resolution, 6);
+  ASSERT_TRUE(session().uncertainty_mm.has_value());
+  EXPECT_EQ(*session().uncertainty_mm, 0.0);
+  ASSERT_TRUE(live()->waitForFit());
+}
+
+// A contour displaced 12 mm over half its length: the fit lists the conflict
+// under the session's ids; clicking it selects both contours, puts the slice
+// on the down-weighted contour's plane and marks the stretch in dashed red in
+// the 2D and 3D views. Information only: no dialog.
+TEST_F(LiveFitStudio, AConflictIsListedAndClickingItSelectsBothContoursAndMarksTheStretch) {
+  int displaced = 0;
+  const Session input = conflicting_session(centre(), displaced);
+  const QString path = g_tmp->filePath("conflict.json");
+  io::write_session(path.toStdString(), input);
+  w->openSession(path);  // contours only: the test volume stays
+  ASSERT_EQ(session().contours.size(), input.contours.size()) << w->lastError().toStdString();
+  ASSERT_TRUE(live()->waitForFit(120000));
+  const auto shown = live()->shown();
+  ASSERT_TRUE(shown && shown->ok()) << (shown ? shown->error : std::string("no result"));
+  const auto& conflicts = shown->fit.report.conflicts;
+  FitPanel* panel = live()->panel();
+  QListWidget* list = panel->conflictList();
+  ASSERT_EQ(list->count(), static_cast<int>(conflicts.size()));
+  ASSERT_FALSE(conflicts.empty()) << "the fit reports no conflict (FitReport::conflicts is empty) with contour "
+                                  << displaced << " displaced 12 mm over half its length";
+  EXPECT_TRUE(panel->conflictsBox()->title().contains(QString("(%1)").arg(conflicts.size())))
+      << panel->conflictsBox()->title().toStdString();
+  EXPECT_FALSE(panel->noConflictsLabel()->isVisibleTo(panel));
+  EXPECT_TRUE(list->isVisibleTo(panel));
+  int k = -1;
+  for (size_t i = 0; i < conflicts.size() && k < 0; ++i)
+    if (conflicts[i].downweighted == displaced) k = static_cast<int>(i);
+  ASSERT_GE(k, 0) << "no conflict down-weights contour " << displaced << "; the first: " << list->item(0)->text().toStdString();
+  const vspring::Conflict c = conflicts[static_cast<size_t>(k)];
+  ASSERT_TRUE(c.contour_a == displaced || c.contour_b == displaced);
+  EXPECT_LT(c.contour_a, c.contour_b);
+  EXPECT_GE(find_contour(session(), c.contour_a), 0);
+  EXPECT_GE(find_contour(session(), c.contour_b), 0);
+  EXPECT_EQ(list->item(k)->text(), FitPanel::conflictText(c));
+  EXPECT_TRUE(list->item(k)->text().startsWith(QString("contours %1 and %2: ").arg(c.contour_a).arg(c.contour_b)))
+      << list->item(k)->text().toStdString();
+  EXPECT_TRUE(list->item(k)->text().contains(QString("(%1 counts less)").arg(displaced))) << list->item(k)->text().toStdString();
+  const Contour& dc = session().contours[static_cast<size_t>(find_contour(session(), displaced))];
+  ASSERT_TRUE(dc.plane.has_value());
+  const int n = static_cast<int>(dc.points.size());
+  ASSERT_LE(c.first_point, c.last_point);
+  ASSERT_LT(c.last_point, n);
+  // The stretch is (mostly) the displaced half.
+  const int overlap = std::max(0, c.last_point - std::max(c.first_point, n / 2) + 1);
+  EXPECT_GE(overlap, (c.last_point - c.first_point + 1) / 2) << "points " << c.first_point << "-" << c.last_point << " of " << n;
+
+  // Nothing red before.
+  view()->renderNow();
+  EXPECT_TRUE(red_pixels(view()->grabFramebuffer()).empty());
+
+  QTest::mouseClick(list->viewport(), Qt::LeftButton, Qt::NoModifier, list->visualItemRect(list->item(k)).center());
+  settle();
+  // Both contours are selected, the down-weighted one current; both rows in the contour list.
+  EXPECT_EQ(w->sessionModel()->selection(), (std::set<int>{c.contour_a, c.contour_b}));
+  EXPECT_EQ(w->sessionModel()->selected(), displaced);
+  std::set<int> rows;
+  for (const QModelIndex& r : w->panel()->table()->selectionModel()->selectedRows()) rows.insert(r.row());
+  EXPECT_EQ(rows, (std::set<int>{w->panel()->rowOf(c.contour_a), w->panel()->rowOf(c.contour_b)}));
+  // The slice is the down-weighted contour's plane.
+  auto on_its_plane = [&] {
+    const SlicePlane& p = w->coordinator()->plane();
+    if (std::abs(p.normal().dot(dc.plane->normal.normalized())) < 1 - 1e-9) return false;
+    if (std::abs(p.distance(dc.plane->origin)) > 1e-6) return false;
+    for (const auto& q : dc.points)
+      if (std::abs(p.distance(q)) > 1e-6) return false;
+    return true;
+  };
+  EXPECT_TRUE(on_its_plane());
+  // The stretch is marked.
+  ASSERT_TRUE(live()->markedConflict().has_value());
+  EXPECT_EQ(live()->markedConflict()->downweighted, displaced);
+  EXPECT_EQ(list->currentRow(), k);
+  ConflictMark* mark = live()->conflictMark();
+  ASSERT_EQ(mark->stretch().size(), static_cast<size_t>(c.last_point - c.first_point + 1));
+  EXPECT_TRUE(mark->visible2D());
+  EXPECT_TRUE(mark->actor2D()->GetVisibility());
+  EXPECT_TRUE(mark->actor3D()->GetVisibility());
+  EXPECT_GT(mark->polyData3D()->GetNumberOfLines(), 1);  // dashes
+
+  // Red pixels in the 2D view, along the stretch.
+  view()->renderNow();
+  const QImage img = view()->grabFramebuffer();
+  const SliceView& sv = view()->view();
+  const SlicePlane& plane = w->coordinator()->plane();
+  std::vector<Eigen::Vector2d> stretch_px;
+  for (const auto& q : mark->stretch()) stretch_px.push_back(sv.plane_to_screen(plane.to_plane(q)));
+  const auto red = red_pixels(img);
+  ASSERT_GT(red.size(), 30u) << "no dashed red stretch in the 2D view";
+  size_t near = 0;
+  for (const auto& q : red)
+    if (distance_to_polyline(Eigen::Vector2d(q.x() + 0.5, q.y() + 0.5), stretch_px) <= 5.0) ++near;
+  EXPECT_GE(near, static_cast<size_t>(0.95 * red.size())) << near << " of " << red.size() << " red pixels on the stretch";
+  // Dashed: some of the stretch's length has no red (the gaps).
+  int gaps = 0, samples = 0;
+  for (size_t i = 0; i + 1 < stretch_px.size(); ++i)
+    for (double t = 0; t < 1; t += 0.25) {
+      const Eigen::Vector2d q = stretch_px[i] + t * (stretch_px[i + 1] - stretch_px[i]);
+      const int x = static_cast<int>(q.x()), y = static_cast<int>(q.y());
+      if (x < 0 || y < 0 || x >= img.width() || y >= img.height()) continue;
+      ++samples;
+      if (!is_mark_red(img.pixel(x, y))) ++gaps;
+    }
+  EXPECT_GT(gaps, samples / 10) << "not dashed: " << gaps << " of " << samples << " samples along the stretch are not red";
+  // And in the 3D view (without the surface, whose support colours have red).
+  panel->showSurfaceBox()->setChecked(false);
+  w->volumeView()->renderNow();
+  EXPECT_FALSE(red_pixels(w->volumeView()->grabFramebuffer()).empty()) << "no red stretch in the 3D view";
+  panel->showSurfaceBox()->setChecked(true);
+
+  // The studio's keys still work after a click in the list: S snaps the
+  // slice to sagittal; the stretch is then off the slice (3D only).
+  key(*w, Qt::Key_S);
+  EXPECT_FALSE(on_its_plane());
+  EXPECT_FALSE(mark->visible2D());
+  EXPECT_TRUE(live()->markedConflict().has_value());
+  // A click on it again goes back.
+  QTest::mouseClick(list->viewport(), Qt::LeftButton, Qt::NoModifier, list->visualItemRect(list->item(k)).center());
+  settle();
+  EXPECT_TRUE(on_its_plane());
+  EXPECT_TRUE(mark->visible2D());
+
+  // Selecting another contour ends the mark.
+  int third = 0;
+  for (const Contour& o : session().contours)
+    if (o.id != c.contour_a && o.id != c.contour_b) third = o.id;
+  w->sessionModel()->select(third);
+  settle();
+  EXPECT_FALSE(live()->markedConflict().has_value());
+  EXPECT_TRUE(mark->empty());
+  EXPECT_FALSE(mark->actor2D()->GetVisibility());
+  EXPECT_FALSE(mark->actor3D()->GetVisibility());
+  EXPECT_EQ(list->currentRow(), -1);
+  view()->renderNow();
+  EXPECT_TRUE(red_pixels(view()->grabFramebuffer()).empty());
+  for (QWidget* top : QApplication::topLevelWidgets())
+    EXPECT_FALSE(qobject_cast<QMessageBox*>(top) && top->isVisible()) << "a dialog: " << top->objectName().toStdString();
+}
+
+// A new result with the marked conflict keeps its mark (following its
+// stretch); one without it removes the mark, the selection stays. The results
+// are delivered as the worker delivers them (FitWorker::updated), with a
+// conflict set here, so that this does not depend on the fitter's detection.
+TEST_F(LiveFitStudio, TheConflictMarkFollowsNewResults) {
+  int displaced = 0;
+  const Session input = conflicting_session(centre(), displaced);
+  const QString path = g_tmp->filePath("conflict-follow.json");
+  io::write_session(path.toStdString(), input);
+  w->openSession(path);
+  ASSERT_TRUE(live()->waitForFit(120000));
+  const auto real = live()->shown();
+  ASSERT_TRUE(real && real->ok());
+  // The displaced contour and the contour passing closest to its displaced half (before the displacement).
+  const int di = find_contour(input, displaced);
+  std::vector<Eigen::Vector3d> truth_points = demo_session().contours[static_cast<size_t>(di)].points;
+  for (auto& p : truth_points) p += centre() - Eigen::Vector3d(10, -20, 35);
+  const int m = static_cast<int>(truth_points.size());
+  int other = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Contour& o : input.contours) {
+    if (o.id == displaced) continue;
+    for (int i = m / 2; i < m; ++i)
+      for (const auto& q : o.points)
+        if ((q - truth_points[static_cast<size_t>(i)]).norm() < best) {
+          best = (q - truth_points[static_cast<size_t>(i)]).norm();
+          other = o.id;
+        }
+  }
+  ASSERT_GT(other, 0);
+  vspring::Conflict c;
+  c.contour_a = std::min(displaced, other);
+  c.contour_b = std::max(displaced, other);
+  c.index_a = find_contour(input, c.contour_a);
+  c.index_b = find_contour(input, c.contour_b);
+  c.gap_mm = 12.0;
+  c.at = input.contours[static_cast<size_t>(di)].points[static_cast<size_t>(3 * m / 4)];
+  c.downweighted = displaced;
+  c.downweighted_index = di;
+  c.first_point = m / 2;
+  c.last_point = m - 1;
+  auto with = std::make_shared<FitOutcome>(*real);
+  with->fit.report.conflicts = {c};
+  emit live()->worker()->updated(with);
+  settle();
+  QListWidget* list = live()->panel()->conflictList();
+  ASSERT_EQ(list->count(), 1);
+  EXPECT_EQ(list->item(0)->text(), QString("contours %1 and %2: 12.0 mm (%3 counts less)").arg(c.contour_a).arg(c.contour_b).arg(displaced));
+  EXPECT_EQ(live()->panel()->conflictsBox()->title(), QString("Conflicts (1)"));
+  QTest::mouseClick(list->viewport(), Qt::LeftButton, Qt::NoModifier, list->visualItemRect(list->item(0)).center());
+  settle();
+  ASSERT_TRUE(live()->markedConflict().has_value());
+  EXPECT_EQ(w->sessionModel()->selection(), (std::set<int>{c.contour_a, c.contour_b}));
+  EXPECT_EQ(w->sessionModel()->selected(), displaced);
+  ConflictMark* mark = live()->conflictMark();
+  EXPECT_EQ(mark->stretch().size(), static_cast<size_t>(m - m / 2));
+  EXPECT_TRUE(mark->visible2D());
+  view()->renderNow();
+  EXPECT_GT(red_pixels(view()->grabFramebuffer()).size(), 30u);
+  EXPECT_EQ(list->currentRow(), 0);
+  EXPECT_FALSE(live()->showConflict(1));  // no such conflict: nothing changes
+  EXPECT_TRUE(live()->markedConflict().has_value());
+
+  // The same conflict again, with a shorter stretch: still marked, the mark follows.
+  auto shorter = std::make_shared<FitOutcome>(*with);
+  shorter->fit.report.conflicts[0].first_point = m / 2 + 5;
+  shorter->fit.report.conflicts[0].gap_mm = 11.0;
+  emit live()->worker()->updated(shorter);
+  settle();
+  ASSERT_TRUE(live()->markedConflict().has_value());
+  EXPECT_EQ(live()->markedConflict()->first_point, m / 2 + 5);
+  EXPECT_EQ(mark->stretch().size(), static_cast<size_t>(m - m / 2 - 5));
+  EXPECT_EQ(list->currentRow(), 0);
+  EXPECT_TRUE(mark->visible2D());
+
+  // A result without it: the mark goes; the selection stays.
+  auto without = std::make_shared<FitOutcome>(*with);
+  without->fit.report.conflicts.clear();
+  emit live()->worker()->updated(without);
+  settle();
+  EXPECT_FALSE(live()->markedConflict().has_value());
+  EXPECT_TRUE(mark->empty());
+  EXPECT_FALSE(mark->actor2D()->GetVisibility());
+  EXPECT_FALSE(mark->actor3D()->GetVisibility());
+  EXPECT_EQ(list->count(), 0);
+  EXPECT_TRUE(live()->panel()->noConflictsLabel()->isVisibleTo(live()->panel()));
+  EXPECT_EQ(live()->panel()->conflictsBox()->title(), QString("Conflicts"));
+  EXPECT_EQ(w->sessionModel()->selection(), (std::set<int>{c.contour_a, c.contour_b}));
+  view()->renderNow();
+  EXPECT_TRUE(red_pixels(view()->grabFramebuffer()).empty());
+
+  // Marked again, then the down-weighted contour deleted: the mark goes at once.
+  emit live()->worker()->updated(with);
+  settle();
+  ASSERT_TRUE(live()->showConflict(0));
+  ASSERT_TRUE(live()->markedConflict().has_value());
+  w->sessionModel()->removeContour(displaced);
+  EXPECT_FALSE(live()->markedConflict().has_value());
+  EXPECT_TRUE(mark->empty());
+  EXPECT_TRUE(w->sessionModel()->selection().empty());
+  ASSERT_TRUE(live()->waitForFit(120000));
+}
+
+// At the default window size the Fit panel fits its dock: no horizontal
+// scrolling, every label whole, conflict rows as tall as their wrapped text.
+TEST_F(LiveFitStudio, TheFitPanelReflowsAt1600x1000) {
+  draw_three();  // a result: every number filled in
+  ASSERT_TRUE(live()->waitForFit());
+  w->resize(1600, 1000);
+  settle(100);
+  FitPanel* panel = live()->panel();
+  std::vector<vspring::Conflict> cs(3);
+  for (size_t i = 0; i < cs.size(); ++i) {
+    cs[i].contour_a = 12 + static_cast<int>(i);
+    cs[i].contour_b = 114;
+    cs[i].downweighted = 114;
+    cs[i].gap_mm = 12.34 - static_cast<double>(i);
+    cs[i].last_point = 40;
+  }
+  panel->showConflicts(cs);
+  settle(100);
+  QScrollArea* scroll = nullptr;
+  for (QWidget* p = panel->parentWidget(); p && !scroll; p = p->parentWidget()) scroll = qobject_cast<QScrollArea*>(p);
+  ASSERT_TRUE(scroll);
+  EXPECT_FALSE(scroll->horizontalScrollBar()->isVisible());
+  EXPECT_LE(panel->width(), scroll->viewport()->width());
+  for (QLabel* l : panel->findChildren<QLabel*>()) {
+    if (!l->isVisibleTo(panel) || l->text().isEmpty()) continue;
+    if (l->wordWrap()) {
+      EXPECT_GE(l->height(), l->heightForWidth(l->width())) << "cut: " << l->text().toStdString();
+    } else {
+      EXPECT_GE(l->width(), l->sizeHint().width()) << "cut: " << l->text().toStdString();
+    }
+  }
+  for (QAbstractButton* b : panel->findChildren<QAbstractButton*>()) {
+    if (!b->isVisibleTo(panel)) continue;
+    EXPECT_GE(b->width(), b->sizeHint().width()) << "cut: " << b->text().toStdString();
+  }
+  QListWidget* list = panel->conflictList();
+  ASSERT_EQ(list->count(), 3);
+  for (int i = 0; i < list->count(); ++i) {
+    const QRect r = list->visualItemRect(list->item(i));
+    const QRect text = list->fontMetrics().boundingRect(QRect(0, 0, r.width() - 8, 1 << 20), Qt::TextWordWrap,
+                                                        list->item(i)->text());
+    EXPECT_GE(r.height(), text.height()) << list->item(i)->text().toStdString();
+    EXPECT_LE(r.right(), list->viewport()->width());
+    EXPECT_LE(r.bottom(), list->viewport()->height());
+  }
+  // A narrower list wraps the rows and keeps them whole.
+  const int one_line = list->visualItemRect(list->item(0)).height();
+  list->setFixedWidth(120);
+  settle(50);
+  const QRect r = list->visualItemRect(list->item(0));
+  EXPECT_GT(r.height(), one_line);
+  EXPECT_GE(r.height(), list->fontMetrics().boundingRect(QRect(0, 0, r.width() - 8, 1 << 20), Qt::TextWordWrap,
+                                                         list->item(0)->text()).height());
 }
 
 TEST_F(LiveFitStudio, NextPlaneCrossesTheLeastSupportedRegionAndAContourThereReducesIt) {

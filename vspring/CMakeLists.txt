@@ -3,6 +3,8 @@ add_library(vspring
   mesh.cpp
   template.cpp
   deform.cpp
+  closest_point.cpp
+  conflicts.cpp
   subdivision.cpp
   validate.cpp
 )

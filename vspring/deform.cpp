@@ -3,14 +3,19 @@
 // to the equation each step implements.
 #include "vspring/deform.h"
 
+#include "vspring/closest_point.h"
+#include "vspring/conflicts.h"
 #include "vspring/errors.h"
 #include "vspring/subdivision.h"
 #include "vspring/template.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -19,6 +24,14 @@ namespace vspring {
 namespace {
 
 constexpr double kAbsurdMm = 1e5;
+/// sigma_0: the noise floor added to every contour's sigma, so that sigma = 0
+/// (exact input) gives a finite data weight: the surface then interpolates
+/// the contours as closely as the mesh can, which is what the old iteration did.
+constexpr double kExactSigmaMm = 0.05;
+/// A point's robust scale is max(robust_scale_mm, kRobustSigmas * sigma).
+constexpr double kRobustSigmas = 3.0;
+/// The robust scale of the first step, as a multiple of the final one.
+constexpr double kRobustStartFactor = 8.0;
 
 std::string fmt(double x) {
   std::ostringstream s;
@@ -41,176 +54,7 @@ void check_options(const FitOptions& o) {
   if (!(o.tolerance_mm > 0) || !std::isfinite(o.tolerance_mm)) bad("tolerance_mm must be > 0, got " + fmt(o.tolerance_mm));
   if (o.max_iterations < 1) bad("max_iterations must be >= 1, got " + std::to_string(o.max_iterations));
   if (!(o.robust_scale_mm > 0) || !std::isfinite(o.robust_scale_mm)) bad("robust_scale_mm must be > 0, got " + fmt(o.robust_scale_mm));
-}
-
-// ---------------------------------------------------------------- geometry
-
-/// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision
-/// Detection 5.1.5); returns barycentric weights of a, b, c.
-Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
-}
-
-/// A mesh prepared for closest-point queries: its shorter-diagonal
-/// triangulation and vertex -> incident triangle lists.
-struct Topology {
-  Adjacency adj;                  // quad-edge one-rings
-  Triangles T;                    // current triangulation
-  std::vector<int> vt_offsets, vt;  // vertex -> triangles
-  std::vector<signed char> diag;    // per quad: 0 = split along 0-2, 1 = along 1-3
-};
-
-/// Fills topo's vertex -> incident triangle lists from topo.T.
-void index_vertex_triangles(Topology& topo, int nv) {
-  topo.vt_offsets.assign(static_cast<size_t>(nv) + 1, 0);
-  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) ++topo.vt_offsets[static_cast<size_t>(topo.T(t, k)) + 1];
-  for (int v = 0; v < nv; ++v) topo.vt_offsets[static_cast<size_t>(v) + 1] += topo.vt_offsets[static_cast<size_t>(v)];
-  topo.vt.assign(static_cast<size_t>(topo.vt_offsets.back()), 0);
-  std::vector<int> fill(topo.vt_offsets.begin(), topo.vt_offsets.end() - 1);
-  for (Eigen::Index t = 0; t < topo.T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) topo.vt[static_cast<size_t>(fill[static_cast<size_t>(topo.T(t, k))]++)] = static_cast<int>(t);
-}
-
-/// Triangulates along the shorter diagonal, with hysteresis: a quad keeps
-/// its diagonal until the other one is 5 % shorter, so that near-square quads
-/// do not flip back and forth between re-assignments (a limit cycle that
-/// would stop the iteration from converging).
-void retriangulate(const QuadMesh& m, Topology& topo) {
-  const Eigen::Index nf = m.F.rows();
-  if (topo.diag.size() != static_cast<size_t>(nf)) topo.diag.assign(static_cast<size_t>(nf), -1);
-  topo.T.resize(2 * nf, 3);
-  for (Eigen::Index f = 0; f < nf; ++f) {
-    const auto q = m.F.row(f);
-    const double d02 = (m.V.row(q(0)) - m.V.row(q(2))).squaredNorm();
-    const double d13 = (m.V.row(q(1)) - m.V.row(q(3))).squaredNorm();
-    signed char& d = topo.diag[static_cast<size_t>(f)];
-    if (d < 0) d = d02 <= d13 ? 0 : 1;
-    else if (d == 0 && d13 < 0.9025 * d02) d = 1;  // 0.95^2
-    else if (d == 1 && d02 < 0.9025 * d13) d = 0;
-    if (d == 0) {
-      topo.T.row(2 * f) << q(0), q(1), q(2);
-      topo.T.row(2 * f + 1) << q(0), q(2), q(3);
-    } else {
-      topo.T.row(2 * f) << q(0), q(1), q(3);
-      topo.T.row(2 * f + 1) << q(1), q(2), q(3);
-    }
-  }
-  index_vertex_triangles(topo, static_cast<int>(m.V.rows()));
-}
-
-/// Where each contour point sits on the surface: triangle and barycentric
-/// weights of its nearest surface point, and the nearest vertex (the start
-/// of the next local search).
-struct Assignment {
-  std::vector<int> tri;
-  std::vector<Eigen::Vector3d> bary;
-  std::vector<int> hint;
-};
-
-void nearest_vertices_brute(const Points& V, const Points& Q, std::vector<int>& hint) {
-  hint.resize(static_cast<size_t>(Q.rows()));
-  for (Eigen::Index q = 0; q < Q.rows(); ++q) {
-    Eigen::Index best;
-    (V.rowwise() - Q.row(q)).rowwise().squaredNorm().minCoeff(&best);
-    hint[static_cast<size_t>(q)] = static_cast<int>(best);
-  }
-}
-
-/// Whether a surface point (triangle t, barycentric b) lies on the rim of
-/// vertex v's star, i.e. has zero weight at v.
-bool on_rim(int t, const Eigen::Vector3d& b, int v, const Topology& topo) {
-  for (int k = 0; k < 3; ++k)
-    if (topo.T(t, k) == v) return b(k) <= 1e-12;
-  return true;
-}
-
-/// Local search: walk from the hint to the nearest vertex (greedy descent on
-/// the edge graph), then test the triangles around it and around its nearest
-/// neighbour.
-void assign(const QuadMesh& m, const Topology& topo, const Points& Q, Assignment& a) {
-  const Eigen::Index np = Q.rows();
-  a.tri.resize(static_cast<size_t>(np));
-  a.bary.resize(static_cast<size_t>(np));
-  for (Eigen::Index q = 0; q < np; ++q) {
-    const Eigen::Vector3d p = Q.row(q).transpose();
-    int v = a.hint[static_cast<size_t>(q)];
-    double dv = (m.V.row(v).transpose() - p).squaredNorm();
-    for (int step = 0; step < 100000; ++step) {
-      int best = v;
-      for (int k = topo.adj.offsets[static_cast<size_t>(v)]; k < topo.adj.offsets[static_cast<size_t>(v) + 1]; ++k) {
-        const int u = topo.adj.neighbors[static_cast<size_t>(k)];
-        const double du = (m.V.row(u).transpose() - p).squaredNorm();
-        if (du < dv) { dv = du; best = u; }
-      }
-      if (best == v) break;
-      v = best;
-    }
-    a.hint[static_cast<size_t>(q)] = v;
-    int second = -1;
-    double d2 = std::numeric_limits<double>::infinity();
-    for (int k = topo.adj.offsets[static_cast<size_t>(v)]; k < topo.adj.offsets[static_cast<size_t>(v) + 1]; ++k) {
-      const int u = topo.adj.neighbors[static_cast<size_t>(k)];
-      const double du = (m.V.row(u).transpose() - p).squaredNorm();
-      if (du < d2) { d2 = du; second = u; }
-    }
-    double best_d = std::numeric_limits<double>::infinity();
-    int best_t = -1;
-    Eigen::Vector3d best_b(1, 0, 0);
-    for (int w : {v, second}) {
-      // The star of the nearest vertex holds the nearest surface point unless
-      // that point lies on the star's rim; only then look one step further.
-      if (w < 0 || (w == second && best_t >= 0 && !on_rim(best_t, best_b, v, topo))) continue;
-      for (int k = topo.vt_offsets[static_cast<size_t>(w)]; k < topo.vt_offsets[static_cast<size_t>(w) + 1]; ++k) {
-        const int t = topo.vt[static_cast<size_t>(k)];
-        const Eigen::Vector3d A = m.V.row(topo.T(t, 0)).transpose(), B = m.V.row(topo.T(t, 1)).transpose(),
-                              C = m.V.row(topo.T(t, 2)).transpose();
-        const Eigen::Vector3d b = closest_barycentric(p, A, B, C);
-        const double d = (b(0) * A + b(1) * B + b(2) * C - p).squaredNorm();
-        if (d < best_d) { best_d = d; best_t = t; best_b = b; }
-      }
-    }
-    a.tri[static_cast<size_t>(q)] = best_t;
-    a.bary[static_cast<size_t>(q)] = best_b;
-  }
-}
-
-double mean_edge_length(const QuadMesh& m, const Adjacency& adj) {
-  double sum = 0;
-  long n = 0;
-  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
-    for (int k = adj.offsets[static_cast<size_t>(v)]; k < adj.offsets[static_cast<size_t>(v) + 1]; ++k) {
-      sum += (m.V.row(adj.neighbors[static_cast<size_t>(k)]) - m.V.row(v)).norm();
-      ++n;
-    }
-  return n ? sum / static_cast<double>(n) : 1.0;
+  if (!(o.uncertainty_mm >= 0) || !std::isfinite(o.uncertainty_mm)) bad("uncertainty_mm must be >= 0, got " + fmt(o.uncertainty_mm));
 }
 
 // ------------------------------------------------------------ the problem
@@ -220,14 +64,16 @@ double mean_edge_length(const QuadMesh& m, const Adjacency& adj) {
 /// there, so that a rigid motion of the input moves the result with it
 /// exactly, up to rounding.
 struct Problem {
-  Points Q;                 // #P by 3, canonical frame
-  Eigen::Matrix3d R;        // world = R * local + t
+  Points Q;                    // #P by 3, canonical frame
+  Eigen::Matrix3d R;           // world = R * local + t
   Eigen::Vector3d t;
   EllipsoidFrame local_frame;  // initial ellipsoid in the canonical frame
-  std::vector<int> contour_of;     // #P: which input contour each sample came from
-  int num_contours = 0;
-  Eigen::VectorXd contour_weight;  // #P: consensus weight of the sample's contour, (0, 1]
-  std::vector<double> contour_weights;  // per input contour
+  detail::Samples samples;     // which contour, arc length, input index of every sample
+  Eigen::VectorXd data_weight; // #P: ds / (sigma^2 + sigma_0^2), 1/mm (docs/method.md, "Objective")
+  Eigen::VectorXd robust_scale;  // #P: mm
+  Eigen::VectorXd set_aside;     // #P: 1, or kSetAsideWeight for a stretch the neighbours contradict (judge_conflicts)
+  std::vector<double> contour_sigma;
+  std::vector<int> ids;
   std::vector<std::string> warnings;
 };
 
@@ -236,86 +82,8 @@ Points to_local(const Points& world, const Problem& pb) { return (world.rowwise(
 
 QuadMesh to_world(const QuadMesh& m, const Problem& pb) { return {to_world(m.V, pb), m.F}; }
 
-/// Consensus between crossing contours (docs/method.md, "Messy input").
-/// Two contours drawn on intersecting planes both cross the planes' common
-/// line, and where both cover that stretch of boundary they must cross it at
-/// the same points. For every contour we collect the gaps between its
-/// crossings and the nearest crossing of each other contour (gaps up to
-/// `window_mm`, beyond which the two partial stretches do not cover the same
-/// place); a contour whose median gap is large disagrees with most of the
-/// contours that cross it. Its weight is the squared Cauchy weight of that
-/// median (1 / (1 + (gap/scale)^2)^2).
-/// Contours with no measurable crossings (or not planar) keep weight 1.
-std::vector<double> crossing_consensus(const std::vector<Points>& parts, const std::vector<bool>& closed, double scale_mm,
-                                       double window_mm) {
-  const size_t nc = parts.size();
-  struct PlaneFit { Eigen::Vector3d c, n; bool ok = false; };
-  std::vector<PlaneFit> planes(nc);
-  for (size_t i = 0; i < nc; ++i) {
-    const Points& P = parts[i];
-    if (P.rows() < 3) continue;
-    const Eigen::RowVector3d c = P.colwise().mean();
-    const Points X = P.rowwise() - c;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(X.transpose() * X);
-    const Eigen::Vector3d ev = eig.eigenvalues();
-    if (ev(1) <= 1e-6 * ev(2)) continue;  // a straight stroke: no plane
-    const Eigen::Vector3d n = eig.eigenvectors().col(0);
-    if ((X * n).cwiseAbs().maxCoeff() > 0.5) continue;  // not drawn on one slice
-    planes[i] = {c.transpose(), n, true};
-  }
-  auto crossings = [&](size_t a, size_t b) {  // where contour a crosses plane b
-    std::vector<Eigen::Vector3d> out;
-    const Points& P = parts[a];
-    const Eigen::Index n = P.rows(), segs = closed[a] ? n : n - 1;
-    for (Eigen::Index k = 0; k < segs; ++k) {
-      const Eigen::Vector3d p0 = P.row(k).transpose(), p1 = P.row((k + 1) % n).transpose();
-      const double s0 = (p0 - planes[b].c).dot(planes[b].n), s1 = (p1 - planes[b].c).dot(planes[b].n);
-      if ((s0 < 0) != (s1 < 0) && s0 != s1) out.push_back(p0 + (s0 / (s0 - s1)) * (p1 - p0));
-    }
-    return out;
-  };
-  struct Gap { double d; size_t partner; };
-  std::vector<std::vector<Gap>> gaps(nc);
-  for (size_t a = 0; a < nc; ++a) {
-    if (!planes[a].ok) continue;
-    for (size_t b = a + 1; b < nc; ++b) {
-      if (!planes[b].ok || std::abs(planes[a].n.dot(planes[b].n)) > 0.97) continue;  // (near-)parallel slices never cross
-      const auto xa = crossings(a, b), xb = crossings(b, a);
-      auto collect = [&](const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to, size_t owner,
-                         size_t partner) {
-        for (const auto& p : from) {
-          double best = std::numeric_limits<double>::infinity();
-          for (const auto& q : to) best = std::min(best, (p - q).norm());
-          if (best < window_mm) gaps[owner].push_back({best, partner});
-        }
-      };
-      collect(xa, xb, a, b);
-      collect(xb, xa, b, a);
-    }
-  }
-  // Weighted median of the gaps, each gap weighted by the partner's current
-  // weight, iterated: a gap to a contour already found to disagree with the
-  // rest does not count against the contours it crosses.
-  std::vector<double> w(nc, 1.0);
-  for (int round = 0; round < 4; ++round) {
-    std::vector<double> next(nc, 1.0);
-    for (size_t i = 0; i < nc; ++i) {
-      std::vector<Gap> g = gaps[i];
-      if (g.size() < 2) continue;
-      std::sort(g.begin(), g.end(), [](const Gap& x, const Gap& y) { return x.d < y.d; });
-      double total = 0;
-      for (const Gap& x : g) total += w[x.partner];
-      double acc = 0, med = g.back().d;
-      for (const Gap& x : g) {
-        acc += w[x.partner];
-        if (acc >= 0.5 * total) { med = x.d; break; }
-      }
-      const double c = 1.0 / (1.0 + (med / scale_mm) * (med / scale_mm));
-      next[i] = c * c;  // squared Cauchy: a clear outlier all but drops out
-    }
-    w = next;
-  }
-  return w;
+int contour_id(const std::vector<Contour>& contours, size_t c) {
+  return contours[c].id > 0 ? contours[c].id : static_cast<int>(c) + 1;
 }
 
 Problem make_problem(const std::vector<Contour>& contours, const FitOptions& o) {
@@ -323,19 +91,49 @@ Problem make_problem(const std::vector<Contour>& contours, const FitOptions& o) 
   pb.warnings = check_contours(contours);
   std::vector<Points> parts;
   Eigen::Index total = 0;
-  for (const Contour& c : contours) {
-    parts.push_back(resample_polyline(c.points, c.closed, o.sample_spacing_mm));
-    pb.contour_of.insert(pb.contour_of.end(), static_cast<size_t>(parts.back().rows()), static_cast<int>(parts.size()) - 1);
+  detail::Samples& S = pb.samples;
+  S.offsets.push_back(0);
+  for (size_t c = 0; c < contours.size(); ++c) {
+    parts.push_back(resample_polyline(contours[c].points, contours[c].closed, o.sample_spacing_mm));
     total += parts.back().rows();
+    S.offsets.push_back(static_cast<int>(total));
+    S.closed.push_back(contours[c].closed);
+    pb.ids.push_back(contour_id(contours, c));
+    const double u = contours[c].uncertainty_mm;
+    pb.contour_sigma.push_back(std::isnan(u) ? o.uncertainty_mm : u);
   }
-  pb.num_contours = static_cast<int>(contours.size());
-  pb.contour_weight = Eigen::VectorXd::Ones(total);
-  if (o.robust) {
-    std::vector<bool> closed;
-    for (const Contour& c : contours) closed.push_back(c.closed);
-    const std::vector<double> w = crossing_consensus(parts, closed, o.robust_scale_mm, o.consensus_window_mm);
-    for (Eigen::Index q = 0; q < total; ++q) pb.contour_weight(q) = w[static_cast<size_t>(pb.contour_of[static_cast<size_t>(q)])];
-    pb.contour_weights = w;
+  // Arc length of every sample and of every input point, to map samples
+  // back to the points the user drew (conflict stretches, point weights).
+  S.arc.resize(static_cast<size_t>(total));
+  S.input_arc.resize(contours.size());
+  pb.data_weight.resize(total);
+  pb.set_aside = Eigen::VectorXd::Ones(total);
+  pb.robust_scale.resize(total);
+  for (size_t c = 0; c < contours.size(); ++c) {
+    const Points& P = parts[c];
+    const Eigen::Index n = P.rows(), o0 = S.offsets[c];
+    double s = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (k > 0) s += (P.row(k) - P.row(k - 1)).norm();
+      S.arc[static_cast<size_t>(o0 + k)] = s;
+    }
+    const Points& I = contours[c].points;
+    std::vector<double>& ia = S.input_arc[c];
+    ia.assign(static_cast<size_t>(I.rows()), 0.0);
+    for (Eigen::Index k = 1; k < I.rows(); ++k) ia[static_cast<size_t>(k)] = ia[static_cast<size_t>(k) - 1] + (I.row(k) - I.row(k - 1)).norm();
+    // Each sample stands for the stretch of boundary half-way to its
+    // neighbours: the data term is an integral along the contour, so a dense
+    // stroke does not outweigh a sparse one.
+    const double sigma = pb.contour_sigma[c];
+    const double w_unit = 1.0 / (sigma * sigma + kExactSigmaMm * kExactSigmaMm);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Index prev = k > 0 ? k - 1 : (contours[c].closed ? n - 1 : k);
+      const Eigen::Index next = k + 1 < n ? k + 1 : (contours[c].closed ? 0 : k);
+      double ds = 0.5 * ((P.row(k) - P.row(prev)).norm() + (P.row(next) - P.row(k)).norm());
+      if (n == 1) ds = o.sample_spacing_mm;
+      pb.data_weight(o0 + k) = ds * w_unit;
+      pb.robust_scale(o0 + k) = std::max(o.robust_scale_mm, kRobustSigmas * sigma);
+    }
   }
   Points all(total, 3);
   Eigen::Index row = 0;
@@ -351,140 +149,315 @@ Problem make_problem(const std::vector<Contour>& contours, const FitOptions& o) 
   return pb;
 }
 
-// ------------------------------------------------------------- iterations
+// ------------------------------------------------------------- the solver
 
 struct LevelStats {
   int iterations = 0;
   bool converged = false;
 };
 
-/// Runs Eq. 8 iterations on `m` (canonical frame) until the largest vertex
-/// move is below `tol` or `max_iter` is reached.
-LevelStats deform(QuadMesh& m, const Problem& pb, Assignment& asg, const FitOptions& o, bool robust, double tol,
-                  int max_iter, int level, int iteration_offset) {
-  const Eigen::Index nv = m.V.rows();
-  Topology topo;
-  topo.adj = vertex_neighbors(m.F, static_cast<int>(nv));
-  retriangulate(m, topo);
-  assign(m, topo, pb.Q, asg);
-  const double edge = mean_edge_length(m, topo.adj);
-  // Confidence of the contour springs at a vertex: W / (W + W0), W the sum of
-  // the hat weights of its points. W0 = half a point at full weight.
-  const double W0 = 0.5;
-  const double alpha = o.normal_spring, beta = o.tangential_spring, gamma = o.external_spring;
-  const double inv_s2 = 1.0 / (o.robust_scale_mm * o.robust_scale_mm);
-  const bool laplacian = o.smoothing == Smoothing::Laplacian;
+/// What the outer steps carry from one step (and level) to the next.
+struct SolveState {
+  detail::Assignment asg;
+  Eigen::VectorXd rho;      // #P robust weights in [0, 1]
+  double gnc = 1;           // robust scale multiplier, halved every step down to 1 (graduated non-convexity)
+};
 
-  Points N(nv, 3), move(nv, 3);
-  Eigen::VectorXd S(nv), W(nv);
-  double drift = 0;  // largest move since the last re-assignment
-  // The first call of a fit (iterations are counted across levels): the
-  // placed template M0 as iteration 0, e.g. for the studio's M0 -> Mf replay.
+/// Weight of the internal energy (docs/method.md, "Objective"): lambda
+/// (1/mm) per unit normal_spring, chosen by the noise study
+/// (docs/validation.md, "Noise") over four shapes, white and hand-like noise
+/// and the real glands.
+constexpr double kMembranePerAlpha = 10.0;
+/// At most this many conflicts are judged (each costs a base-level fit).
+constexpr int kMaxJudgedConflicts = 6;
+/// Rounds of judging and refitting.
+constexpr int kJudgeRounds = 3;
+/// Outer steps of a judging fit (warm-started from the current surface).
+constexpr int kJudgeSteps = 12;
+/// The weight left to a stretch that the neighbours contradict.
+constexpr double kSetAsideWeight = 1e-3;
+/// A step moves no vertex by more than this many mean edge lengths (the
+/// normals it was linearised about are only good that far).
+constexpr double kMaxStepEdges = 0.5;
+/// Explicit tangential (Eqs. 3–4) relaxation sweeps after every step.
+constexpr int kTangentialSweeps = 1;
+/// ... and only in steps that move some vertex by more than this many mean
+/// edge lengths (measured: sweeping at every step kept re-perturbing the
+/// converging normals, 5-10x more steps, and was less accurate).
+constexpr double kTangentialStepEdges = 0.1;
+/// Anderson acceleration window (outer steps mixed).
+constexpr int kAndersonWindow = 3;
+/// Outer steps of each coarse warm-up level.
+constexpr int kWarmUpSteps = 2;
+
+/// Minimises the fit's energy on `m` (canonical frame) by outer steps: each
+/// step linearises the V-spring about the current normals and the contour
+/// samples about their current closest points, solves the resulting sparse
+/// symmetric positive-definite system for one normal offset per vertex
+/// (Eigen's SimplicialLDLT), moves the vertices, and evens their spacing
+/// with Eqs. 3–4. Stops when the largest normal move is below `tol` (with
+/// the robust scale at its final value) or after `max_steps`.
+LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const FitOptions& o, bool robust, double tol,
+                       int max_steps, int level, int iteration_offset) {
+  const Eigen::Index nv = m.V.rows(), np = pb.Q.rows();
+  detail::Topology topo;
+  topo.adj = vertex_neighbors(m.F, static_cast<int>(nv));
+  detail::retriangulate(m, topo);
+  detail::assign(m, topo, pb.Q, st.asg);
+  const double edge = detail::mean_edge_length(m, topo.adj);
+  const double lambda1 = o.normal_spring * kMembranePerAlpha;
+  const double gamma = o.external_spring;
+  const bool laplacian = o.smoothing == Smoothing::Laplacian;
+  if (st.rho.size() != np) st.rho = Eigen::VectorXd::Ones(np);
+
   if (o.observer && iteration_offset == 0 && !o.observer(level, 0, to_world(m, pb))) throw Cancelled();
-  LevelStats st;
-  for (int it = 1; it <= max_iter; ++it) {
+  Points N(nv, 3), move(nv, 3);
+  Eigen::VectorXd rhs(nv), d(nv);
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::SparseMatrix<double> H(nv, nv);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  bool analysed = false;
+  // The matrix's pattern is fixed for the level, so that it is analysed
+  // (ordered) once: explicit zeros for every pair of vertices of one quad
+  // (the data term's triangles and the membrane's edges lie in quads).
+  std::vector<Eigen::Triplet<double>> pattern;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+    for (int k = 0; k < 4; ++k)
+      for (int l = 0; l < 4; ++l) pattern.emplace_back(m.F(f, k), m.F(f, l), 0.0);
+  LevelStats out;
+  // Anderson acceleration of the outer fixed-point iteration X <- G(X)
+  // (Walker & Ni 2011, type II, window kAndersonWindow): the normals the
+  // V-spring is linearised about converge linearly; mixing the last few
+  // steps removes most of that slow mode.
+  std::vector<Eigen::VectorXd> aa_dG, aa_dF;
+  Eigen::VectorXd aa_G, aa_F;
+  bool aa_have = false;
+  for (int step = 1; step <= max_steps; ++step) {
+    const Points X0 = m.V;
     N = vertex_normals(m);
-    // Eqs. 5–7: contour springs along the normal. Each contour point belongs
-    // to the triangle holding its nearest surface point; it pulls that
-    // triangle's vertices with hat (barycentric) weights, so the pull fades
-    // with tangential distance and no point pulls a vertex it is not near.
-    S.setZero();
-    W.setZero();
-    for (Eigen::Index q = 0; q < pb.Q.rows(); ++q) {
-      const int t = asg.tri[static_cast<size_t>(q)];
-      const Eigen::Vector3d& b = asg.bary[static_cast<size_t>(q)];
-      const int i0 = topo.T(t, 0), i1 = topo.T(t, 1), i2 = topo.T(t, 2);
-      const Eigen::Vector3d foot = b(0) * m.V.row(i0).transpose() + b(1) * m.V.row(i1).transpose() + b(2) * m.V.row(i2).transpose();
-      const Eigen::Vector3d d = pb.Q.row(q).transpose() - foot;
-      double w = pb.contour_weight(q);
-      if (robust) w /= 1.0 + d.squaredNorm() * inv_s2;  // Cauchy weight of the point's own residual
+    trip.assign(pattern.begin(), pattern.end());
+    rhs.setZero();
+    // Data term (Eqs. 5–7 as an energy): every sample q pulls the triangle
+    // holding its closest surface point along the surface normal there; its
+    // residual after a move d is r_q - sum_k b_k (n_q . n_k) d_k.
+    const double gnc = robust ? st.gnc : 1.0;
+    for (Eigen::Index q = 0; q < np; ++q) {
+      const int t = st.asg.tri[static_cast<size_t>(q)];
+      const Eigen::Vector3d& b = st.asg.bary[static_cast<size_t>(q)];
+      int idx[3];
+      Eigen::Vector3d foot = Eigen::Vector3d::Zero(), nf = Eigen::Vector3d::Zero();
       for (int k = 0; k < 3; ++k) {
-        const int i = topo.T(t, k);
-        const double wk = w * b(k);
-        S(i) += wk * d.dot(N.row(i).transpose());
-        W(i) += wk;
+        idx[k] = topo.T(t, k);
+        foot += b(k) * m.V.row(idx[k]).transpose();
+        nf += b(k) * N.row(idx[k]).transpose();
+      }
+      const double len = nf.norm();
+      if (!(len > 1e-12)) continue;
+      nf /= len;
+      const double r = nf.dot(pb.Q.row(q).transpose() - foot);
+      if (robust) {
+        const double u = r / (gnc * pb.robust_scale(q));
+        const double c = 1.0 / (1.0 + u * u);
+        st.rho(q) = c * c;  // Geman–McClure: a gross outlier all but drops out
+      } else {
+        st.rho(q) = 1.0;
+      }
+      const double w = gamma * pb.data_weight(q) * pb.set_aside(q) * st.rho(q);
+      double g[3];
+      for (int k = 0; k < 3; ++k) g[k] = b(k) * nf.dot(N.row(idx[k]).transpose());
+      for (int k = 0; k < 3; ++k) {
+        rhs(idx[k]) += w * g[k] * r;
+        for (int l = 0; l < 3; ++l) trip.emplace_back(idx[k], idx[l], w * g[k] * g[l]);
       }
     }
-    double max_move = 0;
+    // Internal energy (Eqs. 1–2 as an energy): for every edge the V-spring
+    // offset h_ij = (p_j - p_i).(n_i + n_j) / (1 + n_i.n_j) becomes
+    // h_ij + d_j - d_i after the move; the membrane term is
+    // lambda_1 [ 1/2 sum_ij w_ij (d_i - d_j)^2 - sum_i d_i sum_j w_ij h_ij ],
+    // stationary exactly where Eq. 2's average of h_ij vanishes (the seed's
+    // fixed point); w_ij = edge / |p_j - p_i| (Eq. 1's weight, made
+    // dimensionless). The Laplacian baseline uses h_ij = (p_j - p_i).n_i.
     for (Eigen::Index i = 0; i < nv; ++i) {
       const Eigen::Vector3d pi = m.V.row(i).transpose(), ni = N.row(i).transpose();
-      double h_sum = 0, h_w = 0;
-      Eigen::Vector3d lap = Eigen::Vector3d::Zero();
       const int k0 = topo.adj.offsets[static_cast<size_t>(i)], k1 = topo.adj.offsets[static_cast<size_t>(i) + 1];
       for (int k = k0; k < k1; ++k) {
         const int j = topo.adj.neighbors[static_cast<size_t>(k)];
-        const Eigen::Vector3d e = m.V.row(j).transpose() - pi;
-        const Eigen::Vector3d nj = N.row(j).transpose();
-        const double len = e.norm();
-        const double denom = 1.0 + ni.dot(nj);
-        // Eq. 1: the move along n_i that puts p_i and p_j on one circle
-        // tangent to n_i and n_j; 1/|p_j - p_i| is its weight (Eq. 2 as a
-        // weighted average). Neighbours whose normals nearly oppose (a fold)
-        // say nothing reliable and are skipped.
-        if (len > 0 && denom > 0.2) {
-          const double w = 1.0 / len;
-          h_sum += w * e.dot(ni + nj) / denom;
-          h_w += w;
-        }
-        lap += e;  // Eq. 3 before projection
+        const Eigen::Vector3d e = m.V.row(j).transpose() - pi, nj = N.row(j).transpose();
+        const double len = e.norm(), denom = 1.0 + ni.dot(nj);
+        // Neighbours whose normals nearly oppose (a fold) say nothing
+        // reliable about the circle through both; skipped, as in Eq. 1's guard.
+        if (!(len > 0) || denom <= 0.2) continue;
+        const double w = edge / len;
+        const double h = laplacian ? e.dot(ni) : e.dot(ni + nj) / denom;
+        const double c = laplacian ? ni.dot(nj) : 1.0;
+        trip.emplace_back(static_cast<int>(i), static_cast<int>(i), lambda1 * w);
+        trip.emplace_back(static_cast<int>(i), j, -lambda1 * w * c);
+        rhs(i) += lambda1 * w * h;
       }
-      const int m_i = k1 - k0;
-      Eigen::Vector3d da = Eigen::Vector3d::Zero();
-      Eigen::Vector3d db = Eigen::Vector3d::Zero();
-      if (laplacian) {
-        if (m_i > 0) da = lap / m_i;                         // baseline: plain umbrella Laplacian
-      } else {
-        if (h_w > 0) da = (h_sum / h_w) * ni;                // Eq. 2
-        if (m_i > 0) db = (lap - lap.dot(ni) * ni) / m_i;    // Eqs. 3–4
-      }
-      Eigen::Vector3d dc = Eigen::Vector3d::Zero();
-      if (W(i) > 0) dc = (S(i) / W(i)) * (W(i) / (W(i) + W0)) * ni;  // Eq. 6
-      const Eigen::Vector3d delta = alpha * da + beta * db + gamma * dc;  // Eq. 8
-      const Eigen::Vector3d& step = delta;
-      move.row(i) = step.transpose();
-      // Convergence is judged on the change of shape, the move along the
-      // normal (the seed: "until the change of the mesh's shape becomes less
-      // than a given threshold"); tangential sliding leaves the shape as is.
-      max_move = std::max(max_move, std::abs(step.dot(ni)));
     }
-    m.V += move;
-    st.iterations = it;
-    drift += max_move;
-    if (o.observer && !o.observer(level, iteration_offset + it, to_world(m, pb))) throw Cancelled();
-    if (max_move < tol) {
-      st.converged = true;
+    // A small diagonal keeps the system definite where nothing else pins a
+    // vertex (it also damps the step, as in Levenberg–Marquardt).
+    const double damp = 1e-6 * (lambda1 + gamma);
+    for (Eigen::Index i = 0; i < nv; ++i) trip.emplace_back(static_cast<int>(i), static_cast<int>(i), damp);
+    H.setFromTriplets(trip.begin(), trip.end());
+    if (!analysed) {
+      ldlt.analyzePattern(H);
+      analysed = true;
+    }
+    ldlt.factorize(H);
+    if (ldlt.info() != Eigen::Success) break;
+    d = ldlt.solve(rhs);
+    const double dmax = d.cwiseAbs().maxCoeff();
+    if (!std::isfinite(dmax)) break;
+    const double scale = dmax > kMaxStepEdges * edge ? kMaxStepEdges * edge / dmax : 1.0;
+    for (Eigen::Index i = 0; i < nv; ++i) m.V.row(i) += (scale * d(i)) * N.row(i);
+    // Eqs. 3–4: tangential springs even the vertex spacing; they change
+    // the shape only to second order.
+    // Only while the shape still changes a lot: once the steps are small,
+    // sliding vertices would only perturb the converging normals.
+    const bool big_step = scale * dmax > kTangentialStepEdges * edge;
+    for (int sweep = 0; big_step && sweep < kTangentialSweeps && o.tangential_spring > 0; ++sweep) {
+      for (Eigen::Index i = 0; i < nv; ++i) {
+        const int k0 = topo.adj.offsets[static_cast<size_t>(i)], k1 = topo.adj.offsets[static_cast<size_t>(i) + 1];
+        Eigen::Vector3d lap = Eigen::Vector3d::Zero();
+        for (int k = k0; k < k1; ++k) lap += (m.V.row(topo.adj.neighbors[static_cast<size_t>(k)]) - m.V.row(i)).transpose();
+        if (k1 > k0) lap /= (k1 - k0);
+        const Eigen::Vector3d ni = N.row(i).transpose();
+        move.row(i) = (o.tangential_spring * (lap - lap.dot(ni) * ni)).transpose();
+      }
+      m.V += move;
+    }
+    const bool final_scale = gnc <= 1.0;
+    if (kAndersonWindow > 0 && final_scale) {
+      const Eigen::Index n3 = 3 * nv;
+      const Eigen::VectorXd G = Eigen::Map<const Eigen::VectorXd>(m.V.data(), n3);
+      const Eigen::VectorXd F = G - Eigen::Map<const Eigen::VectorXd>(X0.data(), n3);
+      if (aa_have && F.norm() > 2 * aa_F.norm()) { aa_dG.clear(); aa_dF.clear(); }  // diverging: start over
+      else if (aa_have) {
+        aa_dG.push_back(G - aa_G);
+        aa_dF.push_back(F - aa_F);
+        if (static_cast<int>(aa_dG.size()) > kAndersonWindow) { aa_dG.erase(aa_dG.begin()); aa_dF.erase(aa_dF.begin()); }
+      }
+      aa_G = G;
+      aa_F = F;
+      aa_have = true;
+      if (!aa_dF.empty()) {
+        Eigen::MatrixXd DF(n3, static_cast<Eigen::Index>(aa_dF.size())), DG(n3, static_cast<Eigen::Index>(aa_dG.size()));
+        for (size_t k = 0; k < aa_dF.size(); ++k) { DF.col(static_cast<Eigen::Index>(k)) = aa_dF[k]; DG.col(static_cast<Eigen::Index>(k)) = aa_dG[k]; }
+        const Eigen::VectorXd gam = DF.colPivHouseholderQr().solve(F);
+        if (gam.allFinite()) {
+          // Accept the mixed step only if it folds nothing: every vertex
+          // normal within 60 degrees of the plain step's.
+          const Points NG = vertex_normals(m);
+          const Eigen::VectorXd X = G - DG * gam;
+          Eigen::Map<Eigen::VectorXd>(m.V.data(), n3) = X;
+          const Points NX = vertex_normals(m);
+          if ((NG.cwiseProduct(NX).rowwise().sum().array() < 0.5).any()) {
+            Eigen::Map<Eigen::VectorXd>(m.V.data(), n3) = G;
+            aa_dG.clear();
+            aa_dF.clear();
+          }
+        }
+      }
+    }
+    out.iterations = step;
+    if (o.observer && !o.observer(level, iteration_offset + step, to_world(m, pb))) throw Cancelled();
+    // Graduated non-convexity: the scale shrinks once the fit at the
+    // current scale has (nearly) settled.
+    if (robust && st.gnc > 1.0) {
+      st.gnc = std::max(1.0, 0.5 * st.gnc);
+      aa_dG.clear();  // a new map: forget the mixing history
+      aa_dF.clear();
+      aa_have = false;
+    }
+    detail::retriangulate(m, topo);
+    detail::assign(m, topo, pb.Q, st.asg);
+    if (scale * dmax < tol && final_scale) {
+      out.converged = true;
       break;
     }
-    if (drift > 0.2 * edge || it % 10 == 0) {
-      retriangulate(m, topo);
-      assign(m, topo, pb.Q, asg);
-      drift = 0;
-    }
   }
-  return st;
+  return out;
 }
 
-/// Distance of every sample to the surface `m` (canonical frame), mm.
-Eigen::VectorXd sample_distances(const QuadMesh& m, const Problem& pb, Assignment& asg) {
-  Topology topo;
+void sample_residuals(const QuadMesh& m, const Problem& pb, detail::Assignment& asg, Eigen::VectorXd& signed_dist,
+                      Eigen::VectorXd& dist, Points& normals);
+
+/// Where two contours cross and contradict each other by more than their
+/// uncertainties allow, the fitted surface may have sided with the wrong
+/// one (a smooth bulge costs the V-spring little). Let the neighbours
+/// decide: fit the base level again without either contour, and the one
+/// further from that surface at the crossing loses; its stretch around the
+/// crossing that stays more than half the conflict threshold away from that
+/// surface is set aside (Problem::set_aside), the other keeps its weight.
+/// Returns whether anything was set aside.
+bool judge_conflicts(const QuadMesh& m, Problem& pb, SolveState& st, const FitOptions& o) {
+  Eigen::VectorXd signed_dist, dist;
+  Points normals;
+  detail::Assignment asg = st.asg;
+  sample_residuals(m, pb, asg, signed_dist, dist, normals);
+  const Eigen::VectorXd weight = st.rho.cwiseProduct(pb.set_aside);
+  const detail::ConflictInput ci{pb.Q, pb.samples, signed_dist, weight, normals, pb.contour_sigma, pb.ids, o.consensus_window_mm,
+                                 o.robust_scale_mm, false};
+  const std::vector<detail::CrossingConflict> found = detail::find_crossing_conflicts(ci);
+  bool changed = false;
+  int judged = 0;
+  for (const detail::CrossingConflict& cc : found) {
+    if (pb.set_aside(cc.sample_a) < 1 || pb.set_aside(cc.sample_b) < 1) continue;  // already decided there
+    if (++judged > kMaxJudgedConflicts) break;
+    const size_t a = static_cast<size_t>(cc.conflict.index_a), b = static_cast<size_t>(cc.conflict.index_b);
+    Problem without = pb;
+    for (size_t c : {a, b})
+      for (int q = pb.samples.offsets[c]; q < pb.samples.offsets[c + 1]; ++q) without.data_weight(q) = 0;
+    QuadMesh mj = m;
+    SolveState sj = st;
+    solve_level(mj, without, sj, o, true, 10 * o.tolerance_mm, kJudgeSteps, 0, 1);
+    Eigen::VectorXd rj, dj;
+    Points nj;
+    detail::Assignment aj = sj.asg;
+    sample_residuals(mj, pb, aj, rj, dj, nj);
+    const bool a_loses = std::abs(rj(cc.sample_a)) > std::abs(rj(cc.sample_b));
+    const size_t loser = a_loses ? a : b;
+    const int k = a_loses ? cc.sample_a : cc.sample_b;
+    const double thr = std::max(o.robust_scale_mm, detail::kConflictSigmas * std::hypot(pb.contour_sigma[a], pb.contour_sigma[b]));
+    if (std::abs(rj(k)) <= 0.5 * thr) continue;  // neither is clearly off the others' surface
+    const auto [lo, hi] = detail::run_around(pb.samples, loser, k, [&](int q) { return std::abs(rj(q)) > 0.5 * thr; });
+    const int o0 = pb.samples.offsets[loser], o1 = pb.samples.offsets[loser + 1];
+    for (int q = lo;; q = q + 1 < o1 ? q + 1 : o0) {
+      if (pb.set_aside(q) > kSetAsideWeight) changed = true;
+      pb.set_aside(q) = kSetAsideWeight;
+      if (q == hi) break;
+    }
+  }
+  return changed;
+}
+
+/// Signed distance of every sample to the surface `m` along the surface
+/// normal at its closest point (canonical frame, mm; > 0 outside), and that
+/// normal.
+void sample_residuals(const QuadMesh& m, const Problem& pb, detail::Assignment& asg, Eigen::VectorXd& signed_dist,
+                      Eigen::VectorXd& dist, Points& normals) {
+  detail::Topology topo;
   topo.adj = vertex_neighbors(m.F, static_cast<int>(m.V.rows()));
-  retriangulate(m, topo);
-  assign(m, topo, pb.Q, asg);
-  Eigen::VectorXd dist(pb.Q.rows());
+  detail::retriangulate(m, topo);
+  detail::assign(m, topo, pb.Q, asg);
+  const Points N = vertex_normals(m);
+  signed_dist.resize(pb.Q.rows());
+  dist.resize(pb.Q.rows());
+  normals.resize(pb.Q.rows(), 3);
   for (Eigen::Index q = 0; q < pb.Q.rows(); ++q) {
     const int t = asg.tri[static_cast<size_t>(q)];
     const Eigen::Vector3d& b = asg.bary[static_cast<size_t>(q)];
-    const Eigen::Vector3d foot = b(0) * m.V.row(topo.T(t, 0)).transpose() + b(1) * m.V.row(topo.T(t, 1)).transpose() +
-                                 b(2) * m.V.row(topo.T(t, 2)).transpose();
-    dist(q) = (pb.Q.row(q).transpose() - foot).norm();
+    Eigen::Vector3d foot = Eigen::Vector3d::Zero(), nf = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      foot += b(k) * m.V.row(topo.T(t, k)).transpose();
+      nf += b(k) * N.row(topo.T(t, k)).transpose();
+    }
+    const Eigen::Vector3d e = pb.Q.row(q).transpose() - foot;
+    dist(q) = e.norm();
+    signed_dist(q) = nf.norm() > 1e-12 ? e.dot(nf.normalized()) : dist(q);
+    normals.row(q) = nf.norm() > 1e-12 ? nf.normalized().transpose() : Eigen::RowVector3d(0, 0, 1);
   }
-  return dist;
-}
-
-void residuals(const QuadMesh& m, const Problem& pb, Assignment& asg, FitReport& rep) {
-  const Eigen::VectorXd dist = sample_distances(m, pb, asg);
-  rep.residual_rms_mm = dist.size() ? std::sqrt(dist.squaredNorm() / static_cast<double>(dist.size())) : 0;
-  rep.residual_max_mm = dist.size() ? dist.maxCoeff() : 0;
 }
 
 /// The whole fit from a start mesh at the base resolution (warm start) or,
@@ -497,44 +470,84 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
   FitReport& rep = res.report;
   rep.warnings = pb.warnings;
   rep.contour_points = static_cast<int>(pb.Q.rows());
-  rep.contour_weights = pb.contour_weights.empty() ? std::vector<double>(contours.size(), 1.0) : pb.contour_weights;
-  for (size_t c = 0; c < rep.contour_weights.size(); ++c)
-    if (rep.contour_weights[c] < 0.5)
-      rep.warnings.push_back("contour " + std::to_string(c) + " disagrees with the contours that cross it (weight " +
-                             fmt(rep.contour_weights[c]) + "); it counts less in the fit");
-  Assignment asg;
+  rep.contour_uncertainty_mm = pb.contour_sigma;
+  SolveState st;
+  // Graduated non-convexity: the robust scale starts wide (every point
+  // counts) and halves each step, so the first steps find the consensus
+  // and the later ones let what contradicts it drop out.
+  st.gnc = o.robust ? kRobustStartFactor : 1.0;
   QuadMesh m;
   int iter_total = 0;
   if (warm_world) {
     m = {to_local(warm_world->V, pb), warm_world->F};
     rep.warm_started = true;
+    detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
   } else {
     // Coarse-to-fine warm-up: fit the template at n / 2^k first and prolong
     // by Catmull–Clark, whose connectivity at 2n is that of the n-template.
     int coarse = o.resolution;
     while (coarse % 2 == 0 && coarse > 2) coarse /= 2;
     m = place_on_frame(quad_sphere(coarse), pb.local_frame);
-    nearest_vertices_brute(m.V, pb.Q, asg.hint);
+    detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
     for (int r = coarse; r < o.resolution; r *= 2) {
-      LevelStats s = deform(m, pb, asg, o, false, 10 * o.tolerance_mm, std::min(o.max_iterations, 150), -1, iter_total);
+      LevelStats s = solve_level(m, pb, st, o, o.robust, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1, iter_total);
       iter_total += s.iterations;
-      m = catmull_clark(m);
+      m = catmull_clark(m);  // keeps the old vertices first: the nearest-vertex hints stay valid
     }
   }
-  if (asg.hint.size() != static_cast<size_t>(pb.Q.rows()) || warm_world) nearest_vertices_brute(m.V, pb.Q, asg.hint);
-  LevelStats s = deform(m, pb, asg, o, o.robust, o.tolerance_mm, o.max_iterations, 0, iter_total);
+  LevelStats s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, 0, iter_total);
   iter_total += s.iterations;
+  for (int round = 0; o.robust && round < kJudgeRounds && judge_conflicts(m, pb, st, o); ++round) {
+    // Contradicted stretches were set aside: fit the base level again (a
+    // stretch the surface had followed may now show its own conflicts).
+    s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, 0, iter_total);
+    iter_total += s.iterations;
+  }
   rep.iterations_per_level.push_back(s.iterations);
   res.base_mesh = to_world(m, pb);
   for (int level = 1; level <= o.levels; ++level) {
     m = catmull_clark(m);
-    s = deform(m, pb, asg, o, o.robust, o.tolerance_mm, o.max_iterations, level, iter_total);
+    s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, level, iter_total);
     iter_total += s.iterations;
     rep.iterations_per_level.push_back(s.iterations);
   }
   rep.converged = s.converged;
   rep.iterations = iter_total;
-  residuals(m, pb, asg, rep);
+  Eigen::VectorXd signed_dist, dist;
+  Points normals;
+  sample_residuals(m, pb, st.asg, signed_dist, dist, normals);
+  rep.residual_rms_mm = dist.size() ? std::sqrt(dist.squaredNorm() / static_cast<double>(dist.size())) : 0;
+  rep.residual_max_mm = dist.size() ? dist.maxCoeff() : 0;
+  // Per contour: mean robust weight; per drawn point: the weight of the
+  // nearest sample along the arc.
+  const Eigen::VectorXd rho = o.robust ? Eigen::VectorXd(st.rho.cwiseProduct(pb.set_aside)) : Eigen::VectorXd::Ones(pb.Q.rows());
+  rep.contour_weights.assign(contours.size(), 1.0);
+  rep.point_weights.resize(contours.size());
+  for (size_t c = 0; c < contours.size(); ++c) {
+    const int a = pb.samples.offsets[c], b = pb.samples.offsets[c + 1];
+    if (b > a) rep.contour_weights[c] = rho.segment(a, b - a).mean();
+    const std::vector<double>& ia = pb.samples.input_arc[c];
+    rep.point_weights[c].resize(ia.size());
+    int k = a;
+    for (size_t p = 0; p < ia.size(); ++p) {
+      while (k + 1 < b && std::abs(pb.samples.arc[static_cast<size_t>(k) + 1] - ia[p]) <= std::abs(pb.samples.arc[static_cast<size_t>(k)] - ia[p])) ++k;
+      rep.point_weights[c][p] = rho(k);
+    }
+  }
+  if (o.robust) {
+    detail::ConflictInput ci{pb.Q, pb.samples, signed_dist, rho, normals, pb.contour_sigma, pb.ids, o.consensus_window_mm,
+                             o.robust_scale_mm};
+    rep.conflicts = detail::find_conflicts(ci);
+    for (Conflict& c : rep.conflicts) c.at = pb.R * c.at + pb.t;  // canonical -> world
+    for (const Conflict& c : rep.conflicts) {
+      const int other = c.downweighted == c.contour_a ? c.contour_b : c.contour_a;
+      rep.warnings.push_back("contours " + std::to_string(c.contour_a) + " and " + std::to_string(c.contour_b) + " disagree by " +
+                             fmt(c.gap_mm) + " mm near (" + fmt(c.at.x()) + ", " + fmt(c.at.y()) + ", " + fmt(c.at.z()) +
+                             ") mm; contour " + std::to_string(c.downweighted) + " (points " + std::to_string(c.first_point + 1) +
+                             "-" + std::to_string(c.last_point + 1) + ") counts less there, contour " + std::to_string(other) +
+                             " and its neighbours agree");
+    }
+  }
   res.mesh = to_world(m, pb);
   rep.fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return res;
@@ -551,20 +564,25 @@ std::vector<std::string> check_contours(const std::vector<Contour>& contours) {
   Eigen::Index total = 0;
   for (size_t c = 0; c < contours.size(); ++c) {
     const Points& P = contours[c].points;
+    const std::string name = "contour " + std::to_string(contour_id(contours, c));
+    const double u = contours[c].uncertainty_mm;
+    if (!std::isnan(u) && !(u >= 0 && std::isfinite(u)))
+      throw InputError(InputProblem::BadOption, name + ": uncertainty must be a finite number >= 0 mm, got " + fmt(u),
+                       static_cast<int>(c));
     if (P.rows() < 2)
       throw InputError(InputProblem::TooFewPoints,
-                       "contour " + std::to_string(c) + " has " + std::to_string(P.rows()) + " point(s); a contour needs at least 2",
+                       name + " has " + std::to_string(P.rows()) + " point(s); a contour needs at least 2",
                        static_cast<int>(c));
     for (Eigen::Index p = 0; p < P.rows(); ++p)
       for (int k = 0; k < 3; ++k) {
         const double x = P(p, k);
         if (!std::isfinite(x))
           throw InputError(InputProblem::NonFinite,
-                           "contour " + std::to_string(c) + ", point " + std::to_string(p) + ": coordinate is not a finite number",
+                           name + ", point " + std::to_string(p + 1) + ": coordinate is not a finite number",
                            static_cast<int>(c), static_cast<int>(p));
         if (std::abs(x) > kAbsurdMm)
           throw InputError(InputProblem::Absurd,
-                           "contour " + std::to_string(c) + ", point " + std::to_string(p) + ": coordinate " + fmt(x) +
+                           name + ", point " + std::to_string(p + 1) + ": coordinate " + fmt(x) +
                                " mm is beyond +-1e5 mm (wrong units?)",
                            static_cast<int>(c), static_cast<int>(p));
       }
@@ -648,15 +666,15 @@ std::vector<double> point_surface_distances(const TriMesh& mesh, const Points& p
   // Reuse the fitter's local search on a quad-free topology: triangles only.
   std::vector<double> out(static_cast<size_t>(points.rows()), 0.0);
   if (points.rows() == 0) return out;
-  Topology topo;
+  detail::Topology topo;
   topo.adj = vertex_neighbors(mesh.F, static_cast<int>(mesh.V.rows()));
   topo.T = mesh.F;
-  index_vertex_triangles(topo, static_cast<int>(mesh.V.rows()));
-  Assignment a;
-  nearest_vertices_brute(mesh.V, points, a.hint);
+  detail::index_vertex_triangles(topo, static_cast<int>(mesh.V.rows()));
+  detail::Assignment a;
+  detail::nearest_vertices_brute(mesh.V, points, a.hint);
   QuadMesh holder;  // assign() reads positions only
   holder.V = mesh.V;
-  assign(holder, topo, points, a);
+  detail::assign(holder, topo, points, a);
   for (Eigen::Index q = 0; q < points.rows(); ++q) {
     const int t = a.tri[static_cast<size_t>(q)];
     const Eigen::Vector3d& b = a.bary[static_cast<size_t>(q)];

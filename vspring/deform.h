@@ -7,6 +7,7 @@
 #include "vspring/mesh.h"
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,7 +20,18 @@ namespace vspring {
 struct Contour {
   Points points;        ///< #P by 3, world mm, in drawing order
   bool closed = false;  ///< true if the last point connects to the first
+  /// Standard deviation (mm) of the points' position across the boundary:
+  /// how far the drawn line may be from the true boundary. NaN (default):
+  /// FitOptions::uncertainty_mm. 0: exact (the surface interpolates it).
+  double uncertainty_mm = std::numeric_limits<double>::quiet_NaN();
+  /// The id that messages and conflicts use (the session's contour id);
+  /// <= 0: the contour's 1-based position in the input.
+  int id = 0;
 };
+
+/// The hand-drawn default contour uncertainty (mm), chosen by the noise
+/// study in docs/validation.md ("Noise").
+constexpr double kHandDrawnUncertaintyMm = 1.0;
 
 /// The internal (smoothing) springs.
 enum class Smoothing {
@@ -32,21 +44,38 @@ struct FitOptions {
   Smoothing smoothing = Smoothing::VSpring;  ///< internal springs; Laplacian is a baseline for comparisons
   int resolution = 8;               ///< template quads per cube-face edge: 6 n^2 quads (8 -> 384)
   int levels = 1;                   ///< Catmull–Clark levels after the base fit (0, 1, 2: 384 / 1,536 / 6,144 quads)
-  double normal_spring = 0.5;       ///< alpha: weight of the normal V-spring, Eqs. 1–2 (curvature equalising)
-  double tangential_spring = 0.3;   ///< beta: weight of the tangential spring, Eqs. 3–4 (vertex spacing)
-  double external_spring = 0.8;     ///< gamma: weight of the contour springs, Eqs. 5–7
+  double normal_spring = 0.5;       ///< alpha: weight of the V-spring internal energy, Eqs. 1–2 (curvature equalising; docs/method.md)
+  double tangential_spring = 0.3;   ///< beta: step of the tangential spacing sweep, Eqs. 3–4
+  double external_spring = 0.8;     ///< gamma: weight of the data term (contour springs, Eqs. 5–7)
   double sample_spacing_mm = 0.5;   ///< contours are resampled to this even arc-length spacing
-  double tolerance_mm = 1e-3;       ///< stop when no vertex moved more than this in one iteration
-  int max_iterations = 400;         ///< iteration cap per level
-  bool robust = true;               ///< down-weight contour points that disagree with the consensus
-  double robust_scale_mm = 2.0;     ///< disagreement at which a point's or contour's weight has halved (Cauchy weight)
-  double consensus_window_mm = 15;  ///< crossings of two contours further apart than this are not compared
+  double tolerance_mm = 1e-3;       ///< stop when no vertex moved more than this (along its normal) in one step
+  int max_iterations = 400;         ///< cap on the solver's outer steps per level
+  /// Default uncertainty sigma (mm) of contours that do not state their own
+  /// (Contour::uncertainty_mm); 0 = exact interpolation (synthetic input).
+  double uncertainty_mm = kHandDrawnUncertaintyMm;
+  bool robust = true;               ///< down-weight, point by point, contour stretches that disagree with their neighbours
+  double robust_scale_mm = 2.0;     ///< least robust scale (mm): a point's weight falls off beyond max(this, 3 sigma)
+  double consensus_window_mm = 15;  ///< crossings of two contours further apart than this are not compared (conflicts)
   /// Called once with (first level, 0, the placed template M0) before the
   /// first iteration, then with (level, iteration, current mesh) after every
   /// iteration (iterations counted across levels), world mm; return false
   /// to cancel (the fit then throws vspring::Cancelled). Level -1 is the
   /// coarse warm-up before the template level.
   std::function<bool(int level, int iteration, const QuadMesh& mesh)> observer;
+};
+
+/// Two contours that disagree where they cross by more than their
+/// uncertainties allow (docs/method.md, "Conflicts").
+struct Conflict {
+  int contour_a = 0, contour_b = 0;  ///< ids (Contour::id, or 1-based position), a < b
+  int index_a = 0, index_b = 0;      ///< 0-based positions in the input
+  double gap_mm = 0;                 ///< how far apart the two contours pass, across the surface
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();  ///< where (world mm): between the two crossings
+  int downweighted = 0;              ///< id of the contour whose stretch counts less (the one the others contradict)
+  int downweighted_index = 0;        ///< its 0-based position
+  /// The down-weighted stretch: input points [first_point, last_point] of
+  /// that contour (indices into its Contour::points).
+  int first_point = 0, last_point = 0;
 };
 
 /// What a fit did.
@@ -58,7 +87,10 @@ struct FitReport {
   double residual_max_mm = 0;         ///< largest such distance
   double fit_ms = 0;                  ///< wall time of the fit in this process
   int contour_points = 0;             ///< points after resampling
-  std::vector<double> contour_weights;  ///< per input contour: consensus weight in (0, 1] (1 = agrees with its crossings)
+  std::vector<double> contour_weights;  ///< per input contour: mean robust weight of its points, (0, 1] (1 = agrees everywhere)
+  std::vector<double> contour_uncertainty_mm;  ///< per input contour: the sigma used
+  std::vector<Conflict> conflicts;    ///< largest gap first
+  std::vector<std::vector<double>> point_weights;  ///< per input contour, per drawn point: robust weight in [0, 1]
   bool warm_started = false;          ///< started from a previous result (Solver only)
   std::vector<std::string> warnings;  ///< e.g. contours cover only part of the shape
 };
@@ -81,9 +113,12 @@ std::vector<std::string> check_contours(const std::vector<Contour>& contours);
 Points resample_polyline(const Points& points, bool closed, double spacing_mm);
 
 /// Fits the template to the contours, one shot (seed Step 2): initial
-/// ellipsoid from the contours, V-Spring deformation (Eq. 8) coarse to fine,
-/// then `levels` Catmull–Clark steps each followed by a re-fit. Throws
-/// InputError (see check_contours) or Cancelled.
+/// ellipsoid from the contours, then the surface minimising the data term
+/// (each contour weighted by 1/sigma^2) plus the V-spring energy (Eq. 8's
+/// fixed point), coarse to fine, with per-point robust weights and the
+/// conflicts between crossing contours judged by their neighbours; then
+/// `levels` Catmull–Clark steps each followed by a re-fit (docs/method.md).
+/// Throws InputError (see check_contours) or Cancelled.
 FitResult fit_contours(const std::vector<Contour>& contours, const FitOptions& options = {});
 
 /// A reusable fitter for interactive use: it keeps its last base mesh and

@@ -1,5 +1,6 @@
 // vspring/errors.h — the library's exception types. Every message names the
-// contour and point it is about (0-based indices into the caller's input).
+// contour by its id (Contour::id, or its 1-based position) and the point by
+// its 1-based position; InputError::contour() and point() are 0-based indices.
 #pragma once
 
 #include <stdexcept>

@@ -7,8 +7,9 @@
 // "SPACE=..." in mesh headers). A mesh input that states SPACE=RAS is
 // converted to LPS first. A session written elsewhere keeps pointing at its
 // image (the relative path is rewritten for the new folder). Markups hold
-// only contours: the image reference, display and fit options of a session
-// are dropped, with a warning. Prints one summary line.
+// only contours (with their ids, planes and uncertainties): the image
+// reference, display, default uncertainty and fit options of a session are
+// dropped, with a warning. Prints one summary line.
 #include "app/cli/commands.h"
 
 #include "io/atomic_file.h"
@@ -74,9 +75,10 @@ int convert_contours(const ConvertArgs& a, Kind out_kind) {
     return kExitOk;
   }
   io::write_markups(a.out, s, space);
-  if (s.image || s.display || s.has_fit || !s.extra.empty())
+  if (s.image || s.display || s.has_fit || s.uncertainty_mm || !s.extra.empty())
     std::cerr << "warning: " << a.out
-              << ": markups keep only the contours (the session's image reference, display and fit options are not stored)"
+              << ": markups keep only the contours (the session's image reference, display, default uncertainty and fit "
+                 "options are not stored)"
               << std::endl;
   std::cout << "convert: " << s.contours.size() << " contours (" << count_points(s) << " points) -> " << a.out
             << " (3D Slicer markups, " << io::space_name(space) << ")" << std::endl;

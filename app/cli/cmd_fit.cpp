@@ -3,13 +3,26 @@
 // "SPACE=LPS" for 3D Slicer). The input may also be 3D Slicer markups
 // (.mrk.json: one contour per curve). Options come from the session's "fit"
 // object, overridden by --resolution / --levels.
-// Prints one summary line; warnings go to stderr as "warning: ...".
+// Contour uncertainty sigma (mm): a contour's own "uncertainty_mm" wins, then
+// the session's top-level default, then vspring's hand-drawn default
+// (vspring::kHandDrawnUncertaintyMm). --uncertainty MM replaces the session's
+// default (per-contour values still win); --uncertainty 0 fits the contours
+// exactly (synthetic input).
+// Prints one summary line, ending ", no conflicts" or ", 2 conflicts
+// (largest 12.3 mm, contours 1 and 4)" (session contour ids); warnings go to
+// stderr as "warning: ...".
 // --report writes (atomically) a JSON object: quads, triangles (2 per quad),
 // vertices, iterations, iterations_per_level, converged, fit_ms,
 // residual_rms_mm, residual_max_mm, volume_ml, area_mm2, watertight, euler,
 // self_intersections, contours, contour_points (as drawn), resampled_points
-// (as fitted), warnings, options (the FitOptions used), session, output,
-// trusmesh_version. Nothing is written unless the fit succeeded.
+// (as fitted), contour_ids, contour_uncertainty_mm (the sigma each contour
+// was fitted with), contour_weights (each contour's mean robust weight, in
+// (0, 1]; these three in session order), conflicts ([{"contours": [id_a,
+// id_b], "gap_mm", "at": [x, y, z] world LPS mm, "downweighted": id,
+// "points": [first, last] input points of the down-weighted stretch}],
+// largest gap first), warnings, options (the FitOptions used, with
+// uncertainty_mm: the default sigma of contours without their own), session,
+// output, trusmesh_version. Nothing is written unless the fit succeeded.
 #include "app/cli/commands.h"
 
 #include "core/mesh_check.h"
@@ -25,9 +38,12 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
 
 namespace trusmesh::cli {
 namespace {
@@ -38,8 +54,10 @@ struct FitArgs {
   std::string report;
   int resolution = 0;  // used only if given
   int levels = 0;      // used only if given
+  double uncertainty_mm = 0;  // used only if given
   CLI::Option* resolution_opt = nullptr;
   CLI::Option* levels_opt = nullptr;
+  CLI::Option* uncertainty_opt = nullptr;
 };
 
 long count_points(const Session& s) {
@@ -48,7 +66,19 @@ long count_points(const Session& s) {
   return n;
 }
 
-/// One line: "fit: 17 contours (2345 points) -> 1536 quads, ... 0 self-intersections".
+/// ", no conflicts" or ", 2 conflicts (largest 12.3 mm, contours 1 and 4)",
+/// with the contours' session ids.
+std::string conflicts_text(const std::vector<vspring::Conflict>& conflicts) {
+  if (conflicts.empty()) return ", no conflicts";
+  const auto largest = std::max_element(conflicts.begin(), conflicts.end(),
+                                        [](const vspring::Conflict& x, const vspring::Conflict& y) { return x.gap_mm < y.gap_mm; });
+  char text[160];
+  std::snprintf(text, sizeof text, ", %zu conflict%s (largest %.1f mm, contours %d and %d)", conflicts.size(),
+                conflicts.size() == 1 ? "" : "s", largest->gap_mm, largest->contour_a, largest->contour_b);
+  return text;
+}
+
+/// One line: "fit: 17 contours (2345 points) -> 1536 quads, ... 0 self-intersections, no conflicts".
 std::string summary(const Session& s, const vspring::FitResult& r, const MeshCheck& check) {
   char line[512];
   std::snprintf(line, sizeof line,
@@ -58,7 +88,24 @@ std::string summary(const Session& s, const vspring::FitResult& r, const MeshChe
                 static_cast<long>(r.mesh.V.rows()), r.report.iterations, r.report.converged ? "" : " (not converged)",
                 r.report.fit_ms, r.report.residual_rms_mm, check.stats.volume_ml(),
                 check.stats.watertight() ? "watertight" : "NOT watertight", check.self_intersections);
-  return line;
+  return line + conflicts_text(r.report.conflicts);
+}
+
+/// The fit report's "conflicts": ids are the session's contour ids, `at` is
+/// world LPS mm, `points` the first and last input point (0-based, into the
+/// down-weighted contour's "points") of the stretch that counts less.
+nlohmann::ordered_json conflicts_json(const std::vector<vspring::Conflict>& conflicts) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const vspring::Conflict& c : conflicts) {
+    nlohmann::ordered_json j;
+    j["contours"] = {c.contour_a, c.contour_b};
+    j["gap_mm"] = c.gap_mm;
+    j["at"] = {c.at.x(), c.at.y(), c.at.z()};
+    j["downweighted"] = c.downweighted;
+    j["points"] = {c.first_point, c.last_point};
+    out.push_back(j);
+  }
+  return out;
 }
 
 nlohmann::ordered_json report_json(const FitArgs& a, const Session& s, const vspring::FitOptions& options,
@@ -81,8 +128,23 @@ nlohmann::ordered_json report_json(const FitArgs& a, const Session& s, const vsp
   j["contours"] = s.contours.size();
   j["contour_points"] = count_points(s);             // as drawn
   j["resampled_points"] = r.report.contour_points;   // as fitted
+  // Per contour, in session order: its id, the sigma it was fitted with, its
+  // mean robust weight.
+  const size_t n = s.contours.size();
+  std::vector<int> ids(n);
+  std::vector<double> sigma(n);
+  for (size_t i = 0; i < n; ++i) {
+    ids[i] = s.contours[i].id;
+    sigma[i] = r.report.contour_uncertainty_mm.size() == n ? r.report.contour_uncertainty_mm[i]
+                                                           : effective_uncertainty(s, i, options.uncertainty_mm);
+  }
+  j["contour_ids"] = ids;
+  j["contour_uncertainty_mm"] = sigma;
+  j["contour_weights"] = r.report.contour_weights;
+  j["conflicts"] = conflicts_json(r.report.conflicts);
   j["warnings"] = r.report.warnings;
   j["options"] = nlohmann::ordered_json::parse(io::serialize_fit_options(options));
+  j["options"]["uncertainty_mm"] = options.uncertainty_mm;  // not part of a session's "fit" (the session's default is top level)
   j["session"] = a.session;
   j["output"] = a.output;
   j["trusmesh_version"] = version();
@@ -96,10 +158,14 @@ int run_fit(const FitArgs& a) {
   // A session, or Slicer markups; a moved or changed image is only a
   // warning (the fit needs the contours, not the image).
   const io::LoadedSession loaded = io::load_session(a.session);
-  const Session& session = loaded.session;
+  Session session = loaded.session;
   vspring::FitOptions options = session.fit;
   if (a.resolution_opt->count()) options.resolution = a.resolution;
   if (a.levels_opt->count()) options.levels = a.levels;
+  // The default sigma of contours without their own: --uncertainty, else the
+  // session's, else vspring's hand-drawn default (already in `options`).
+  if (a.uncertainty_opt->count()) session.uncertainty_mm = a.uncertainty_mm;
+  if (session.uncertainty_mm) options.uncertainty_mm = *session.uncertainty_mm;
 
   vspring::FitResult result;
   try {
@@ -130,6 +196,23 @@ Command add_fit_command(CLI::App& parent) {
                              ->check(CLI::Range(1, 64));
   args->levels_opt = sub->add_option("--levels", args->levels, "Catmull-Clark levels (overrides the session)")
                          ->check(CLI::Range(0, 3));
+  args->uncertainty_opt =
+      sub->add_option("--uncertainty", args->uncertainty_mm,
+                      "Default contour uncertainty sigma, mm (overrides the session's; a contour's own value still wins; "
+                      "0 = exact interpolation; without it and without a session default: " +
+                          nlohmann::json(vspring::kHandDrawnUncertaintyMm).dump() + " mm, for hand-drawn contours)")
+          ->type_name("MM")
+          ->check(CLI::Validator(
+              [](std::string& text) -> std::string {
+                try {
+                  size_t used = 0;
+                  const double mm = std::stod(text, &used);
+                  if (used == text.size() && std::isfinite(mm) && mm >= 0) return "";
+                } catch (const std::exception&) {
+                }
+                return "must be a number of mm >= 0, got '" + text + "'";
+              },
+              "", "uncertainty"));
   sub->add_option("--report", args->report, "Also write a JSON report of the fit to this file");
   sub->footer("Exit status: 0 done, 1 the surface failed its check, 2 bad input.");
   return {sub, [args] { return run_fit(*args); }};

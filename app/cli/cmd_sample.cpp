@@ -1,11 +1,16 @@
 // `trusmesh sample TRUTH --scheme {1,2,3} --count N [--seed S] [--noise MM]
-// -o SESSION.json`: cuts contours from a true surface by one of the seed
-// paper's sampling schemes (Sec. 3.2; core/shapes.h sample_contours) and
-// writes them as a session, every contour with its plane. TRUTH is a closed
-// mesh (.stl .obj .ply .vtp) or a label map (.nii.gz ..., its smoothed
-// surface). --count is the number of contours in every scheme: scheme 3
-// draws N planes with one or two arcs each and keeps the first N arcs. The
-// session records how it was made in a top-level "generated_by" object.
+// [--noise-kind white|hand] [--noise-corr MM] -o SESSION.json`: cuts contours
+// from a true surface by one of the seed paper's sampling schemes (Sec. 3.2;
+// core/shapes.h sample_contours) and writes them as a session, every contour
+// with its plane. TRUTH is a closed mesh (.stl .obj .ply .vtp) or a label map
+// (.nii.gz ..., its smoothed surface). --count is the number of contours in
+// every scheme: scheme 3 draws N planes with one or two arcs each and keeps
+// the first N arcs. --noise is a sigma in mm: with --noise-kind white
+// (default) independent in-plane Gaussian noise per point (sigma per in-plane
+// axis); with hand, the way a hand misplaces a boundary: a smooth offset along
+// the contour's in-plane normal, correlated along the arc over --noise-corr mm
+// (default 5), plus a per-contour offset, of total sigma --noise. The session
+// records how it was made in a top-level "generated_by" object.
 #include "app/cli/commands.h"
 
 #include "app/cli/truth.h"
@@ -18,6 +23,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -25,12 +31,32 @@
 
 namespace trusmesh::cli {
 
+namespace {
+
+/// A CLI11 check: a finite length > 0 (mm). CLI11 names the option in the message.
+CLI::Validator positive_mm() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        try {
+          size_t used = 0;
+          const double v = std::stod(s, &used);
+          if (used == s.size() && v > 0 && std::isfinite(v)) return "";
+        } catch (const std::exception&) {
+        }
+        return "'" + s + "' is not a length > 0 (mm)";
+      },
+      "MM > 0");
+}
+
+}  // namespace
+
 Command add_sample_command(CLI::App& parent) {
   struct Args {
     std::string truth, out;
     int scheme = 3, count = 20;
     unsigned seed = 1;
-    double noise = 0, spacing = 0.5, label_sigma = 1.5;
+    double noise = 0, noise_corr = 5.0, spacing = 0.5, label_sigma = 1.5;
+    std::string noise_kind = "white";
   };
   auto a = std::make_shared<Args>();
   CLI::App* app = parent.add_subcommand("sample", "Cut contours from a true surface by a sampling scheme (seed Sec. 3.2)");
@@ -42,7 +68,17 @@ Command add_sample_command(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--count", a->count, "Number of contours")->check(CLI::Range(1, 10000))->capture_default_str();
   app->add_option("--seed", a->seed, "Random seed (planes, arcs, noise)")->capture_default_str();
-  app->add_option("--noise", a->noise, "In-plane Gaussian noise sigma per axis, mm")->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  app->add_option("--noise", a->noise, "Noise sigma, mm (white: per in-plane axis; hand: of the offset across the boundary)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app->add_option("--noise-kind", a->noise_kind,
+                  "white: independent in-plane Gaussian noise per point; hand: a smooth offset along the in-plane normal, "
+                  "correlated along the arc, plus a per-contour offset")
+      ->check(CLI::IsMember({"white", "hand"}))
+      ->capture_default_str();
+  app->add_option("--noise-corr", a->noise_corr, "Hand noise: correlation length along the arc, mm (> 0)")
+      ->check(positive_mm())
+      ->capture_default_str();
   app->add_option("--spacing", a->spacing, "Point spacing along the contours, mm")->check(CLI::Range(0.01, 100.0))->capture_default_str();
   app->add_option("--label-sigma", a->label_sigma, "Gaussian smoothing of a label map before its surface is taken, mm")
       ->check(CLI::Range(0.0, 20.0))
@@ -56,6 +92,8 @@ Command add_sample_command(CLI::App& parent) {
             o.count = a->count;
             o.seed = a->seed;
             o.noise_mm = a->noise;
+            o.noise_kind = a->noise_kind == "hand" ? NoiseKind::Hand : NoiseKind::White;
+            o.noise_corr_mm = a->noise_corr;
             o.spacing_mm = a->spacing;
             Session s;
             try {
@@ -71,6 +109,8 @@ Command add_sample_command(CLI::App& parent) {
             g["count"] = a->count;
             g["seed"] = a->seed;
             g["noise_mm"] = a->noise;
+            g["noise_kind"] = a->noise_kind;
+            g["noise_corr_mm"] = a->noise_corr;  // used by hand noise only
             g["spacing_mm"] = a->spacing;
             if (is_label_path(a->truth)) g["label_sigma_mm"] = a->label_sigma;
             s.extra["generated_by"] = g.dump();
@@ -81,9 +121,14 @@ Command add_sample_command(CLI::App& parent) {
               points += static_cast<long>(c.points.size());
               closed += c.closed;
             }
-            std::printf("sample: scheme %d, %zu contours (%d closed, %zu open) on %d planes, %ld points, noise %.2f mm, seed %u -> %s\n",
+            char noise[96];
+            if (a->noise_kind == "hand")
+              std::snprintf(noise, sizeof noise, "hand noise %.2f mm (correlation %.3g mm)", a->noise, a->noise_corr);
+            else
+              std::snprintf(noise, sizeof noise, "white noise %.2f mm", a->noise);
+            std::printf("sample: scheme %d, %zu contours (%d closed, %zu open) on %d planes, %ld points, %s, seed %u -> %s\n",
                         a->scheme, s.contours.size(), closed, s.contours.size() - static_cast<size_t>(closed),
-                        study::distinct_planes(s.contours), points, a->noise, a->seed, a->out.c_str());
+                        study::distinct_planes(s.contours), points, noise, a->seed, a->out.c_str());
             return static_cast<int>(kExitOk);
           }};
 }

@@ -1,22 +1,33 @@
 // `trusmesh study (--truth T.stl | --label L.nii.gz ...) --schemes 1,2,3
-// --counts 5:40:5 --seeds K [--methods vspring,laplacian,rbf] [--noise MM]
-// [--dice] -o DIR`: the validation study of the seed paper's Sec. 3.2 (Figs.
-// 12-13) against baselines. For every truth x scheme x count x seed the
-// truth is cut into `count` contours (core/study.h sample_n_contours), each
-// method fits them, and the fit is scored against the truth (core/evaluate.h).
-// Writes DIR/study.csv (one row per case), DIR/study.md (mean ± sd tables),
-// DIR/study.png (gnuplot; DIR/study_plot.{dat,gp} re-draw it).
+// --counts 5:40:5 --seeds K [--methods vspring,laplacian,rbf]
+// [--noise MM[,MM...] | --noise LO..HI] [--noise-kind white,hand]
+// [--noise-corr MM] [--uncertainty MM[,MM...]] [--dice] -o DIR`: the
+// validation study of the seed paper's Sec. 3.2 (Figs. 12-13) against
+// baselines. For every truth x scheme x count x seed x noise kind x noise
+// sigma the truth is cut into `count` contours (core/study.h
+// sample_n_contours; --noise-kind and --noise-corr as in `trusmesh sample`),
+// each method fits them, and the fit is scored against the truth
+// (core/evaluate.h). A noise range LO..HI draws one sigma per case instead.
+// Writes DIR/study.csv (one row per case and fit), DIR/study.md (mean ± sd
+// tables; pivoted by noise kind x sigma when there is more than one noise
+// condition), DIR/study.png (gnuplot: against the number of contours, or
+// against the noise sigma when there is more than one; DIR/study_plot.{dat,gp}
+// re-draw it).
 //
 // `--repeat-users N` switches to the repeatability mode of the seed's Table 1:
 // per truth x scheme x count (default scheme 3, 20 contours), N simulated
 // users (seeds 1..N, noise evenly spread over --noise LO..HI, default
-// 0.5..1 mm) reconstruct the same truth; every ordered pair of their surfaces
-// is compared (directed distances, Dice). Writes DIR/repeatability.{csv,md}.
+// 0.5..1 mm, one --noise-kind) reconstruct the same truth; every ordered
+// pair of their surfaces is compared (directed distances, Dice). Writes
+// DIR/repeatability.{csv,md}.
 //
-// Methods: vspring (vspring::fit_contours, default options), laplacian (the
-// same with Smoothing::Laplacian), rbf (io::rbf_surface; closed contours
-// only, n/a otherwise). Cases run on a pool of std::thread workers (one per
-// core by default); progress goes to stderr.
+// Methods: vspring (vspring::fit_contours, default options, once per
+// --uncertainty sigma: FitOptions::uncertainty_mm, default the fit's
+// hand-drawn default), laplacian (the same with Smoothing::Laplacian, and
+// uncertainty 0: the exact springs, so that the baseline does not change
+// with the uncertainty model), rbf (io::rbf_surface; closed contours only,
+// n/a otherwise). Cases run on a pool of std::thread workers (one per core by
+// default); progress goes to stderr.
 #include "app/cli/commands.h"
 
 #include "app/cli/truth.h"
@@ -76,6 +87,9 @@ struct StudyArgs {
   int seeds = 3;
   std::string methods = "vspring,laplacian,rbf";
   std::string noise = "0";
+  std::vector<std::string> noise_kinds = {"white"};
+  double noise_corr = 5.0;
+  std::vector<double> uncertainties;  ///< empty: the fit's default
   bool dice = false;
   double density = 2.0;
   double voxel = 0.25;
@@ -86,7 +100,13 @@ struct StudyArgs {
   CLI::Option* schemes_opt = nullptr;
   CLI::Option* counts_opt = nullptr;
   CLI::Option* noise_opt = nullptr;
+  CLI::Option* kinds_opt = nullptr;
+  CLI::Option* uncertainty_opt = nullptr;
 };
+
+/// The uncertainty of the laplacian baseline's fits: exact springs, as before
+/// the uncertainty model (the baseline does not take one).
+constexpr double kLaplacianUncertaintyMm = 0.0;
 
 [[noreturn]] void bad(const std::string& what) { throw std::invalid_argument(what); }
 
@@ -135,8 +155,29 @@ std::vector<int> int_list(const std::string& s, const std::string& option) {
   return out;
 }
 
-/// "0.7" or "0.5..1".
-std::pair<double, double> noise_range(const std::string& s) {
+std::string gnum(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+/// The --noise axis: a list of sigmas, or one range LO..HI (LO < HI) from
+/// which each case draws its own sigma.
+struct NoiseSpec {
+  std::vector<double> levels;  ///< list: distinct, in the order given
+  bool range = false;
+  double lo = 0, hi = 0;       ///< range; for a list the smallest and largest level
+  /// As the command line takes it: "0,0.5,1" or "0.5..1".
+  std::string text() const {
+    if (range) return gnum(lo) + ".." + gnum(hi);
+    std::string t;
+    for (double v : levels) t += (t.empty() ? "" : ",") + gnum(v);
+    return t;
+  }
+};
+
+/// "0.7", "0,0.5,1" or "0.5..1".
+NoiseSpec parse_noise(const std::string& s) {
   auto num = [&](const std::string& t) {
     try {
       size_t used = 0;
@@ -144,18 +185,39 @@ std::pair<double, double> noise_range(const std::string& s) {
       if (used != t.size() || !(v >= 0) || !std::isfinite(v)) throw std::invalid_argument(t);
       return v;
     } catch (const std::exception&) {
-      bad("--noise: '" + s + "' is not a noise sigma >= 0 (mm) or a range LO..HI");
+      bad("--noise: '" + s + "' is not a noise sigma >= 0 (mm), a list of them (0,0.5,1) or a range LO..HI");
     }
   };
+  NoiseSpec n;
   const size_t dots = s.find("..");
-  if (dots == std::string::npos) {
-    const double v = num(s);
-    return {v, v};
+  if (dots != std::string::npos) {
+    if (s.find(',') != std::string::npos) bad("--noise: '" + s + "': give a list of sigmas or one range LO..HI, not both");
+    n.lo = num(s.substr(0, dots));
+    n.hi = num(s.substr(dots + 2));
+    if (n.hi < n.lo) bad("--noise: '" + s + "': LO must not exceed HI");
+    n.range = n.hi > n.lo;
+    if (!n.range) n.levels = {n.lo};
+    return n;
   }
-  const double lo = num(s.substr(0, dots)), hi = num(s.substr(dots + 2));
-  if (hi < lo) bad("--noise: '" + s + "': LO must not exceed HI");
-  return {lo, hi};
+  for (const std::string& item : split(s, ',')) {
+    if (item.empty()) bad("--noise: empty item in '" + s + "'");
+    const double v = num(item);
+    if (std::find(n.levels.begin(), n.levels.end(), v) == n.levels.end()) n.levels.push_back(v);
+  }
+  n.lo = *std::min_element(n.levels.begin(), n.levels.end());
+  n.hi = *std::max_element(n.levels.begin(), n.levels.end());
+  return n;
 }
+
+template <class T>
+std::vector<T> unique_in_order(const std::vector<T>& v) {
+  std::vector<T> out;
+  for (const T& x : v)
+    if (std::find(out.begin(), out.end(), x) == out.end()) out.push_back(x);
+  return out;
+}
+
+NoiseKind to_kind(const std::string& k) { return k == "hand" ? NoiseKind::Hand : NoiseKind::White; }
 
 std::vector<std::string> parse_methods(const std::string& s) {
   std::vector<std::string> methods;
@@ -261,7 +323,9 @@ struct Fitted {
   double ms = 0;
 };
 
-Fitted run_method(const std::string& method, const std::vector<Contour>& contours) {
+/// Fits the contours by `method`; vspring assumes contour uncertainty
+/// `uncertainty_mm` (FitOptions::uncertainty_mm), the other methods ignore it.
+Fitted run_method(const std::string& method, const std::vector<Contour>& contours, double uncertainty_mm) {
   Fitted f;
   if (method == "rbf") {
     for (const Contour& c : contours)
@@ -279,7 +343,11 @@ Fitted run_method(const std::string& method, const std::vector<Contour>& contour
       Session s;
       s.contours = contours;
       vspring::FitOptions o;
-      if (method == "laplacian") o.smoothing = vspring::Smoothing::Laplacian;
+      o.uncertainty_mm = uncertainty_mm;
+      if (method == "laplacian") {
+        o.smoothing = vspring::Smoothing::Laplacian;
+        o.uncertainty_mm = kLaplacianUncertaintyMm;
+      }
       f.mesh = vspring::triangulate(vspring::fit_contours(to_fit_input(s), o).mesh);
     }
   } catch (const std::exception& e) {
@@ -315,18 +383,74 @@ void score(const Truth& t, const Fitted& f, const EvalOptions& eo, study::Row& r
   r.self_intersections = c.self_intersections;
 }
 
-std::vector<Contour> cut(const Truth& t, int scheme, int count, unsigned seed, double noise) {
+std::vector<Contour> cut(const Truth& t, int scheme, int count, unsigned seed, double noise, NoiseKind kind,
+                         double noise_corr) {
   SampleOptions o;
   o.scheme = static_cast<Scheme>(scheme);
   o.count = count;
   o.seed = seed;
   o.noise_mm = noise;
+  o.noise_kind = kind;
+  o.noise_corr_mm = noise_corr;
   return study::sample_n_contours(t.mesh, o);
 }
 
+/// The study's axes, parsed and checked.
+struct Axes {
+  std::vector<int> schemes, counts;
+  std::vector<std::string> methods;
+  NoiseSpec noise;
+  std::vector<std::string> kinds;       ///< "white", "hand": distinct, in the order given
+  std::vector<double> uncertainties;    ///< vspring's: distinct, in the order given
+};
+
+/// The fits of one set of contours: (method, uncertainty), vspring once per
+/// uncertainty, the others once (uncertainty NaN: they take none).
+std::vector<std::pair<std::string, double>> fits_of(const Axes& x) {
+  std::vector<std::pair<std::string, double>> f;
+  for (const std::string& m : x.methods) {
+    if (m == "vspring")
+      for (double u : x.uncertainties) f.emplace_back(m, u);
+    else
+      f.emplace_back(m, study::kNaN);
+  }
+  return f;
+}
+
+/// Paragraphs for study.md / repeatability.md: the noise model and the fits' uncertainties.
+std::vector<std::string> notes(const StudyArgs& a, const Axes& x) {
+  std::vector<std::string> out;
+  if (!(x.noise.hi > 0)) out.push_back("No noise: every contour point lies on the truth.");
+  std::string noise = "Noise (`trusmesh sample`, core/shapes.h): ";
+  for (size_t i = 0; i < x.kinds.size(); ++i) {
+    noise += i ? "; " : "";
+    if (x.kinds[i] == "hand")
+      noise += "hand = a smooth offset along each contour's in-plane normal, correlated along the arc (correlation "
+               "length " + gnum(a.noise_corr) + " mm), plus a per-contour offset; σ is the offset's standard deviation";
+    else
+      noise += "white = independent in-plane Gaussian noise on every point, σ per in-plane axis";
+  }
+  if (a.repeat_users > 0 && x.noise.range)
+    noise += ". The users' σ are evenly spread over " + x.noise.text() + " mm.";
+  else
+    noise += x.noise.range ? ". σ is drawn per case, uniformly in " + x.noise.text() + " mm." : ".";
+  if (x.noise.hi > 0) out.push_back(noise);
+  if (std::find(x.methods.begin(), x.methods.end(), "vspring") != x.methods.end()) {
+    std::string u = "vspring assumes a contour uncertainty σ of ";
+    for (size_t i = 0; i < x.uncertainties.size(); ++i) u += (i ? ", " : "") + gnum(x.uncertainties[i]);
+    const bool named = x.uncertainties.size() > 1;  // the tables then name each: "vspring σ=0.5", "vspring exact"
+    u += std::string(" mm (FitOptions::uncertainty_mm; 0 = exact interpolation") + (named ? ", \"vspring exact\")" : ")");
+    if (std::find(x.methods.begin(), x.methods.end(), "laplacian") != x.methods.end())
+      u += "; laplacian fits with σ " + gnum(kLaplacianUncertaintyMm) + " (exact springs)";
+    out.push_back(u + ".");
+  }
+  return out;
+}
+
 /// The command line that reproduces this run (canonical form).
-std::string command_line(const StudyArgs& a, const std::vector<int>& schemes, const std::vector<int>& counts,
-                         const std::pair<double, double>& noise) {
+std::string command_line(const StudyArgs& a, const Axes& x) {
+  const std::vector<int>& schemes = x.schemes;
+  const std::vector<int>& counts = x.counts;
   std::ostringstream c;
   c << "trusmesh study";
   if (!a.truths.empty()) {
@@ -348,12 +472,17 @@ std::string command_line(const StudyArgs& a, const std::vector<int>& schemes, co
   else
     c << " --seeds " << a.seeds;
   c << " --methods " << a.methods;
-  char nb[64];
-  if (noise.first == noise.second)
-    std::snprintf(nb, sizeof nb, "%g", noise.first);
-  else
-    std::snprintf(nb, sizeof nb, "%g..%g", noise.first, noise.second);
-  c << " --noise " << nb;
+  c << " --noise " << x.noise.text();
+  if (x.kinds != std::vector<std::string>{"white"}) {
+    c << " --noise-kind ";
+    for (size_t i = 0; i < x.kinds.size(); ++i) c << (i ? "," : "") << x.kinds[i];
+  }
+  if (a.noise_corr != 5.0 && std::find(x.kinds.begin(), x.kinds.end(), "hand") != x.kinds.end())
+    c << " --noise-corr " << gnum(a.noise_corr);
+  if (a.uncertainty_opt && a.uncertainty_opt->count() > 0) {
+    c << " --uncertainty ";
+    for (size_t i = 0; i < x.uncertainties.size(); ++i) c << (i ? "," : "") << gnum(x.uncertainties[i]);
+  }
   if (a.dice) c << " --dice";
   if (a.density != 2.0) c << " --density " << a.density;
   if (a.voxel != 0.25) c << " --voxel " << a.voxel;
@@ -459,32 +588,47 @@ void write_plot(const std::vector<study::Row>& rows, const std::string& dir, con
   if (ec) throw io::FileError(png, "cannot write: " + ec.message());
 }
 
-int run_convergence(const StudyArgs& a, const std::vector<Truth>& truths, const std::vector<int>& schemes,
-                    const std::vector<int>& counts, const std::vector<std::string>& methods,
-                    const std::pair<double, double>& noise, int threads) {
+int run_convergence(const StudyArgs& a, const std::vector<Truth>& truths, const Axes& x, int threads) {
   struct Job {
     int truth, scheme, count;
     unsigned seed;
     double noise;
+    std::string level;               // Row::noise_level
+    std::vector<size_t> kinds;       // indices into x.kinds: sigma 0 is the same contours for every kind, cut once
+    size_t group, level_index;       // for the order of the rows: (truth, scheme, count, seed), level
   };
   std::vector<Job> jobs;
+  std::vector<size_t> all_kinds;
+  for (size_t k = 0; k < x.kinds.size(); ++k) all_kinds.push_back(k);
   for (int t = 0; t < static_cast<int>(truths.size()); ++t)
-    for (int s : schemes)
-      for (int c : counts)
+    for (int s : x.schemes)
+      for (int c : x.counts)
         for (int k = 1; k <= a.seeds; ++k) {
-          double nz = noise.first;
-          if (noise.second > noise.first) {  // a per-case sigma, drawn from the case's own stream
+          const size_t group = jobs.empty() ? 0 : jobs.back().group + 1;
+          const unsigned seed = static_cast<unsigned>(k);
+          if (x.noise.range) {  // a per-case sigma, drawn from the case's own stream (the same for every kind)
             std::mt19937 rng(static_cast<unsigned>(k) * 1000003u + static_cast<unsigned>(c) * 1009u + static_cast<unsigned>(s));
-            nz = std::uniform_real_distribution<double>(noise.first, noise.second)(rng);
+            const double nz = std::uniform_real_distribution<double>(x.noise.lo, x.noise.hi)(rng);
+            for (size_t kind : all_kinds) jobs.push_back({t, s, c, seed, nz, x.noise.text(), {kind}, group, 0});
+            continue;
           }
-          jobs.push_back({t, s, c, static_cast<unsigned>(k), nz});
+          for (size_t l = 0; l < x.noise.levels.size(); ++l) {
+            const double nz = x.noise.levels[l];
+            if (nz == 0) {
+              jobs.push_back({t, s, c, seed, nz, gnum(nz), all_kinds, group, l});
+              continue;
+            }
+            for (size_t kind : all_kinds) jobs.push_back({t, s, c, seed, nz, gnum(nz), {kind}, group, l});
+          }
         }
+  const auto fits = fits_of(x);
   EvalOptions eo;
   eo.per_mm2 = a.density;
   eo.dice = a.dice;
   eo.voxel_mm = a.voxel;
-  std::vector<std::vector<study::Row>> results(jobs.size());
-  Progress progress("study", static_cast<long>(jobs.size() * methods.size()));
+  using Key = std::tuple<size_t, size_t, size_t>;  // group, kind, level
+  std::vector<std::vector<std::pair<Key, study::Row>>> results(jobs.size());
+  Progress progress("study", static_cast<long>(jobs.size() * fits.size()));
   parallel_for(jobs.size(), threads, [&](size_t i) {
     const Job& j = jobs[i];
     const Truth& t = truths[static_cast<size_t>(j.truth)];
@@ -494,45 +638,63 @@ int run_convergence(const StudyArgs& a, const std::vector<Truth>& truths, const 
     base.count = j.count;
     base.seed = j.seed;
     base.noise_mm = j.noise;
+    base.noise_level = j.level;
     std::vector<Contour> cs;
     std::string cut_error;
     try {
-      cs = cut(t, j.scheme, j.count, j.seed, j.noise);
+      cs = cut(t, j.scheme, j.count, j.seed, j.noise, to_kind(x.kinds[j.kinds.front()]), a.noise_corr);
     } catch (const std::exception& e) {
       cut_error = std::string("cannot cut contours: ") + e.what();
     }
     base.contours = static_cast<int>(cs.size());
     base.planes = study::distinct_planes(cs);
     for (const Contour& c : cs) base.points += static_cast<long>(c.points.size());
-    for (const std::string& m : methods) {
+    std::vector<study::Row> done;
+    for (const auto& [m, u] : fits) {
       study::Row r = base;
       r.method = m;
+      r.uncertainty_mm = u;
       if (!cut_error.empty()) {
         r.status = "failed";
         r.note = cut_error;
       } else {
-        score(t, run_method(m, cs), eo, r);
+        score(t, run_method(m, cs, u), eo, r);
       }
-      results[i].push_back(std::move(r));
+      done.push_back(std::move(r));
       progress.add(1);
     }
+    for (size_t kind : j.kinds)
+      for (study::Row r : done) {
+        r.noise_kind = x.kinds[kind];
+        results[i].emplace_back(Key{j.group, kind, j.level_index}, std::move(r));
+      }
   });
+  // Order: truth, scheme, count, seed, then noise kind and level as given, then the fits.
+  std::vector<std::pair<Key, study::Row>> keyed;
+  for (auto& r : results) keyed.insert(keyed.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
+  std::stable_sort(keyed.begin(), keyed.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
   std::vector<study::Row> rows;
-  for (auto& r : results) rows.insert(rows.end(), r.begin(), r.end());
+  for (auto& [k, r] : keyed) rows.push_back(std::move(r));
 
   study::RunInfo info;
-  info.command = command_line(a, schemes, counts, noise);
+  info.command = command_line(a, x);
   info.truth_lines = truth_lines(truths, a.label_sigma);
   info.wall_s = progress.seconds();
   info.threads = threads;
   info.version = version();
+  info.notes = notes(a, x);
   const fs::path d(a.out);
   io::write_text_atomically((d / "study.csv").string(), study::rows_csv(rows));
   io::write_text_atomically((d / "study.md").string(), study::study_markdown(rows, info));
   std::string title = truths.size() == 1 ? truths[0].name : std::to_string(truths.size()) + " truths";
-  title += noise.second > 0 ? ", noise " + std::string(noise.first == noise.second ? "" : "up to ") +
-                                  std::to_string(noise.second).substr(0, 4) + " mm"
+  std::string kinds;
+  for (size_t k = 0; k < x.kinds.size(); ++k) kinds += (k ? " and " : "") + x.kinds[k];
+  if (study::plot_against_noise(rows))
+    title += ", " + kinds + " noise";
+  else
+    title += x.noise.hi > 0 ? ", " + kinds + " noise " + std::string(x.noise.range ? "" : "σ ") + x.noise.text() + " mm"
                             : ", no noise";
+  if (x.counts.size() == 1 && study::plot_against_noise(rows)) title += ", " + std::to_string(x.counts[0]) + " contours";
   write_plot(rows, a.out, title);
   int ok = 0, na = 0, failed = 0;
   for (const auto& r : rows) {
@@ -545,9 +707,13 @@ int run_convergence(const StudyArgs& a, const std::vector<Truth>& truths, const 
   return kExitOk;
 }
 
-int run_repeatability(const StudyArgs& a, const std::vector<Truth>& truths, const std::vector<int>& schemes,
-                      const std::vector<int>& counts, const std::vector<std::string>& methods,
-                      const std::pair<double, double>& noise, int threads) {
+int run_repeatability(const StudyArgs& a, const std::vector<Truth>& truths, const Axes& x, int threads) {
+  const std::vector<int>& schemes = x.schemes;
+  const std::vector<int>& counts = x.counts;
+  const std::vector<std::string>& methods = x.methods;
+  const std::pair<double, double> noise{x.noise.lo, x.noise.hi};
+  const NoiseKind kind = to_kind(x.kinds.front());
+  const double uncertainty = x.uncertainties.front();
   const int users = a.repeat_users;
   struct Job {
     int truth, scheme, count, user;  // user 1..N
@@ -577,7 +743,7 @@ int run_repeatability(const StudyArgs& a, const std::vector<Truth>& truths, cons
     std::vector<Contour> cs;
     std::string err;
     try {
-      cs = cut(t, j.scheme, j.count, j.seed, j.noise);
+      cs = cut(t, j.scheme, j.count, j.seed, j.noise, kind, a.noise_corr);
     } catch (const std::exception& e) {
       err = std::string("cannot cut contours: ") + e.what();
     }
@@ -587,7 +753,7 @@ int run_repeatability(const StudyArgs& a, const std::vector<Truth>& truths, cons
         f.status = "failed";
         f.note = err;
       } else {
-        f = run_method(m, cs);
+        f = run_method(m, cs, uncertainty);
       }
       recon[i].error_mm.push_back(f.status == "ok" ? t.ref->evaluate(f.mesh, eo).symmetric.mean : study::kNaN);
       recon[i].by_method.push_back(std::move(f));
@@ -665,11 +831,12 @@ int run_repeatability(const StudyArgs& a, const std::vector<Truth>& truths, cons
   });
 
   study::RunInfo info;
-  info.command = command_line(a, schemes, counts, noise);
+  info.command = command_line(a, x);
   info.truth_lines = truth_lines(truths, a.label_sigma);
   info.wall_s = p1.seconds();
   info.threads = threads;
   info.version = version();
+  info.notes = notes(a, x);
   const fs::path d(a.out);
   io::write_text_atomically((d / "repeatability.csv").string(), study::pairs_csv(rows));
   io::write_text_atomically((d / "repeatability.md").string(), study::repeatability_markdown(rows, info));
@@ -683,20 +850,54 @@ int run_study(StudyArgs& a) {
   if (repeat && a.schemes_opt->count() == 0) a.schemes = "3";
   if (repeat && a.counts_opt->count() == 0) a.counts = "20";
   if (repeat && a.noise_opt->count() == 0) a.noise = "0.5..1";
-  const std::vector<int> schemes = int_list(a.schemes, "--schemes");
-  for (int s : schemes)
+  Axes x;
+  x.schemes = int_list(a.schemes, "--schemes");
+  for (int s : x.schemes)
     if (s < 1 || s > 3) bad("--schemes: " + std::to_string(s) + " is not a scheme (1, 2 or 3)");
-  const std::vector<int> counts = int_list(a.counts, "--counts");
-  for (int c : counts)
+  x.counts = int_list(a.counts, "--counts");
+  for (int c : x.counts)
     if (c < 2 || c > 1000) bad("--counts: " + std::to_string(c) + " contours: use 2 to 1000");
-  const std::vector<std::string> methods = parse_methods(a.methods);
-  const auto noise = noise_range(a.noise);
+  x.methods = parse_methods(a.methods);
+  x.noise = parse_noise(a.noise);
+  x.kinds = unique_in_order(a.noise_kinds);
+  if (x.kinds.empty()) x.kinds = {"white"};
+  x.uncertainties = unique_in_order(a.uncertainties);
+  if (x.uncertainties.empty()) x.uncertainties = {vspring::FitOptions{}.uncertainty_mm};
+  // (the repeatability mode's single noise kind, uncertainty and noise list are checked while parsing)
   const int threads = a.threads > 0 ? a.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
   prepare_output_dir(a.out);  // before minutes of work
   const std::vector<Truth> truths = load_truths(a);
-  return repeat ? run_repeatability(a, truths, schemes, counts, methods, noise, threads)
-                : run_convergence(a, truths, schemes, counts, methods, noise, threads);
+  return repeat ? run_repeatability(a, truths, x, threads) : run_convergence(a, truths, x, threads);
+}
+
+/// CLI11 checks: a finite length > 0 (mm); a sigma in [0, 100] mm. CLI11
+/// names the option in the message.
+CLI::Validator positive_mm() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        try {
+          size_t used = 0;
+          const double v = std::stod(s, &used);
+          if (used == s.size() && v > 0 && std::isfinite(v)) return "";
+        } catch (const std::exception&) {
+        }
+        return "'" + s + "' is not a length > 0 (mm)";
+      },
+      "MM > 0");
+}
+CLI::Validator sigma_mm() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        try {
+          size_t used = 0;
+          const double v = std::stod(s, &used);
+          if (used == s.size() && v >= 0 && v <= 100) return "";
+        } catch (const std::exception&) {
+        }
+        return "'" + s + "' is not a sigma from 0 to 100 (mm)";
+      },
+      "MM >= 0");
 }
 
 }  // namespace
@@ -712,8 +913,25 @@ Command add_study_command(CLI::App& parent) {
                       ->capture_default_str();
   app->add_option("--seeds", a->seeds, "Seeds 1..K per scheme and count")->check(CLI::Range(1, 1000))->capture_default_str();
   CLI::Option* methods_opt = app->add_option("--methods", a->methods, "Comma list of vspring, laplacian, rbf")->capture_default_str();
-  a->noise_opt = app->add_option("--noise", a->noise, "In-plane noise sigma, mm, or a range LO..HI (repeatability: default 0.5..1)")
+  a->noise_opt = app->add_option("--noise", a->noise,
+                                 "Noise sigmas, mm: one, a list (0,0.5,1) or a range LO..HI drawn per case "
+                                 "(repeatability: one or a range, default 0.5..1)")
                      ->capture_default_str();
+  a->kinds_opt = app->add_option("--noise-kind", a->noise_kinds,
+                                 "Noise kinds, comma list of white (independent in-plane Gaussian per point) and hand "
+                                 "(smooth offset along the in-plane normal plus a per-contour offset; see trusmesh sample)")
+                     ->delimiter(',')
+                     ->check(CLI::IsMember({"white", "hand"}))
+                     ->capture_default_str();
+  app->add_option("--noise-corr", a->noise_corr, "Hand noise: correlation length along the arc, mm (> 0)")
+      ->check(positive_mm())
+      ->capture_default_str();
+  a->uncertainty_opt = app->add_option("--uncertainty", a->uncertainties,
+                                       "Contour uncertainty sigmas (mm, >= 0; 0 = exact) the vspring fit assumes, comma "
+                                       "list; vspring runs once per value (default: the fit's default, " +
+                                           gnum(vspring::FitOptions{}.uncertainty_mm) + " mm)")
+                           ->delimiter(',')
+                           ->check(sigma_mm());
   app->add_flag("--dice", a->dice, "Also score Dice (0.25 mm voxels; slower)");
   app->add_option("--density", a->density, "Sample points per mm^2 for the distances")->check(CLI::Range(0.05, 100.0))->capture_default_str();
   app->add_option("--voxel", a->voxel, "Voxel size for Dice, mm")->check(CLI::Range(0.02, 2.0))->capture_default_str();
@@ -730,7 +948,9 @@ Command add_study_command(CLI::App& parent) {
         f(s);
         return "";
       } catch (const std::exception& e) {
-        return e.what();
+        std::string m = e.what();  // CLI11 puts the option's name in front
+        if (m.rfind("--", 0) == 0 && m.find(": ") != std::string::npos) m = m.substr(m.find(": ") + 2);
+        return m;
       }
     };
   };
@@ -742,10 +962,18 @@ Command add_study_command(CLI::App& parent) {
     for (int c : int_list(s, "--counts"))
       if (c < 2 || c > 1000) bad("--counts: " + std::to_string(c) + " contours: use 2 to 1000");
   }));
-  a->noise_opt->check(valid([](const std::string& s) { noise_range(s); }));
+  a->noise_opt->check(valid([](const std::string& s) { parse_noise(s); }));
   methods_opt->check(valid([](const std::string& s) { parse_methods(s); }));
   app->parse_complete_callback([a] {
     if (a->truths.empty() && a->labels.empty()) throw CLI::ValidationError("study", "give at least one --truth or --label");
+    if (a->repeat_users > 0) {
+      if (a->noise_opt->count() > 0 && parse_noise(a->noise).levels.size() > 1)
+        throw CLI::ValidationError("--noise", "'" + a->noise + "': the repeatability mode takes one sigma or a range LO..HI, not a list");
+      if (unique_in_order(a->noise_kinds).size() > 1)
+        throw CLI::ValidationError("--noise-kind", "the repeatability mode takes one noise kind");
+      if (unique_in_order(a->uncertainties).size() > 1)
+        throw CLI::ValidationError("--uncertainty", "the repeatability mode takes one uncertainty");
+    }
   });
   app->footer(
       "Writes DIR/study.csv, DIR/study.md, DIR/study.png (repeatability: DIR/repeatability.csv, .md).\n"

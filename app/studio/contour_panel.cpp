@@ -8,6 +8,7 @@
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QHeaderView>
+#include <QItemSelectionModel>
 #include <QLabel>
 #include <QPushButton>
 #include <QSignalBlocker>
@@ -163,8 +164,21 @@ void ContourPanel::syncSelection() {
   const int r = rowOf(model_->selected());
   if (r < 0) {
     table_->clearSelection();
-  } else {
+  } else if (model_->selection().size() <= 1) {
     table_->selectRow(r);
+    table_->scrollToItem(table_->item(r, kId));
+  } else {
+    // Several (a fit conflict's two): the rows of all, the primary one current.
+    // The selection model takes them whatever the table's single-selection
+    // mode (which is for clicks).
+    QItemSelection rows;
+    for (int id : model_->selection()) {
+      const int k = rowOf(id);
+      if (k >= 0) rows.select(table_->model()->index(k, 0), table_->model()->index(k, kColumns - 1));
+    }
+    QItemSelectionModel* sm = table_->selectionModel();
+    sm->setCurrentIndex(table_->model()->index(r, kId), QItemSelectionModel::NoUpdate);
+    sm->select(rows, QItemSelectionModel::ClearAndSelect);
     table_->scrollToItem(table_->item(r, kId));
   }
   delete_button_->setEnabled(model_->selected() != 0);

@@ -364,11 +364,13 @@ void ExportActions::jobDone() {
 
 namespace {
 /// The live fit's final surface if it is the fit of `session` at `levels`
-/// (same contours, same settings): then the export need not fit again.
+/// (same contours, same settings, same default uncertainty): then the export
+/// need not fit again.
 std::optional<vspring::QuadMesh> live_surface(MainWindow* w, const Session& session, int levels) {
   if (levels != session.fit.levels || !w->liveFit()) return std::nullopt;
   const auto o = w->liveFit()->fittedOutcome();
-  if (!o || !o->ok() || !same_fit_contours(o->contours, session.contours) || !same_fit_settings(o->options, session.fit))
+  if (!o || !o->ok() || !same_fit_contours(o->contours, session.contours) || !same_fit_settings(o->options, session.fit) ||
+      o->uncertainty_mm != session.uncertainty_mm)
     return std::nullopt;
   return o->fit.mesh;
 }

@@ -16,12 +16,72 @@
 #include <vtkTextProperty.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace trusmesh::studio {
 
 namespace {
-constexpr double kCutZ = 0.45;  // in front of the slice image (z = 0), behind the contours (0.5)
+constexpr double kCutZ = 0.45;       // in front of the slice image (z = 0), behind the contours (0.5)
+constexpr double kConflictZ = 0.55;  // in front of the contours
+
+void setup_mark(vtkActor* actor, vtkPolyData* pd, double width, double opacity) {
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(pd);
+  mapper->ScalarVisibilityOff();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(kConflictColor[0], kConflictColor[1], kConflictColor[2]);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
+  actor->GetProperty()->SetOpacity(opacity);
+  actor->GetProperty()->SetLighting(false);
+  actor->PickableOff();
+  actor->SetVisibility(false);
+}
+
+std::vector<Polyline> dashes_of(const std::vector<Eigen::Vector3d>& points) {
+  std::vector<Polyline> lines;
+  for (auto& d : dash_polyline(points, kConflictDashMm, kConflictGapMm)) {
+    Polyline l;
+    l.points = std::move(d);
+    l.color = kConflictColor;
+    lines.push_back(std::move(l));
+  }
+  return lines;
+}
 }  // namespace
+
+std::vector<std::vector<Eigen::Vector3d>> dash_polyline(const std::vector<Eigen::Vector3d>& points, double dash_mm,
+                                                        double gap_mm) {
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  if (points.size() < 2 || !(dash_mm > 0) || !(gap_mm >= 0)) return out;
+  double s = 0;  // arc length at points[i]
+  std::vector<Eigen::Vector3d> dash{points.front()};
+  bool in_dash = true;
+  double next = dash_mm;  // arc length where the current dash (or gap) ends
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const Eigen::Vector3d a = points[i - 1], b = points[i];
+    const double len = (b - a).norm();
+    if (len <= 0) continue;
+    const double end = s + len;
+    while (next <= end) {  // a dash or gap boundary inside this segment
+      const Eigen::Vector3d p = a + (next - s) / len * (b - a);
+      if (in_dash) {
+        dash.push_back(p);
+        out.push_back(std::move(dash));
+        dash.clear();
+        next += gap_mm;
+      } else {
+        dash = {p};
+        next += dash_mm;
+      }
+      in_dash = !in_dash;
+    }
+    if (in_dash) dash.push_back(b);
+    s = end;
+  }
+  if (in_dash && dash.size() >= 2) out.push_back(std::move(dash));
+  if (s <= 0) out.clear();
+  return out;
+}
 
 // ---- 3D surface ---------------------------------------------------------------
 
@@ -191,6 +251,48 @@ void SurfaceCut2D::update(const SlicePlane& plane) {
 void SurfaceCut2D::setVisible(bool on) {
   visible_ = on;
   actor_->SetVisibility(visible_ && !loops_.empty());
+}
+
+// ---- conflict mark ----------------------------------------------------------------
+
+ConflictMark::ConflictMark(vtkRenderer* slice, vtkRenderer* volume, vtkRenderer* volume_overlay) {
+  setup_mark(actor2d_, pd2d_, 5, 1.0);
+  setup_mark(actor3d_, pd3d_, 5, 1.0);
+  setup_mark(ghost3d_, pd3d_, 4, 0.45);
+  if (slice) slice->AddActor(actor2d_);
+  if (volume) volume->AddActor(actor3d_);
+  if (volume_overlay) volume_overlay->AddActor(ghost3d_);
+}
+
+ConflictMark::~ConflictMark() = default;
+
+void ConflictMark::setStretch(std::vector<Eigen::Vector3d> stretch) {
+  stretch_ = stretch.size() >= 2 ? std::move(stretch) : std::vector<Eigen::Vector3d>{};
+  set_polylines(pd3d_, dashes_of(stretch_));
+  actor3d_->SetVisibility(!stretch_.empty());
+  ghost3d_->SetVisibility(!stretch_.empty());
+  if (stretch_.empty()) {
+    on_slice_ = false;
+    set_polylines(pd2d_, {});
+    actor2d_->SetVisibility(false);
+  }
+}
+
+void ConflictMark::update(const SlicePlane& plane, double tol_mm) {
+  on_slice_ = !stretch_.empty();
+  for (const auto& p : stretch_)
+    if (std::abs(plane.distance(p)) > tol_mm) {
+      on_slice_ = false;
+      break;
+    }
+  std::vector<Eigen::Vector3d> uv;
+  if (on_slice_)
+    for (const auto& p : stretch_) {
+      const Eigen::Vector2d q = plane.to_plane(p);
+      uv.emplace_back(q.x(), q.y(), kConflictZ);
+    }
+  set_polylines(pd2d_, dashes_of(uv));
+  actor2d_->SetVisibility(on_slice_);
 }
 
 }  // namespace trusmesh::studio

@@ -1,18 +1,25 @@
 #include "app/studio/fit_panel.h"
 
+#include "app/studio/fit_overlays.h"
 #include "app/studio/fit_worker.h"
 
 #include <QCheckBox>
 #include <QDoubleSpinBox>
+#include <QEvent>
+#include <QFontMetrics>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QListWidget>
 #include <QPushButton>
+#include <QScrollBar>
 #include <QSlider>
 #include <QSpinBox>
+#include <QStyle>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <numeric>
 
 namespace trusmesh::studio {
@@ -36,6 +43,9 @@ QLabel* value_label(QWidget* parent, const char* name) {
   return l;
 }
 
+constexpr double kMaxUncertaintyMm = 5.0;  // the spin box's range (a session may state more)
+constexpr int kConflictRows = 5;           // rows the conflict list shows before it scrolls
+
 long quads_for(int resolution, int levels) {
   long q = 6L * resolution * resolution;
   for (int i = 0; i < levels; ++i) q *= 4;
@@ -51,6 +61,7 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   // Settings
   auto* settings = new QGroupBox(tr("Fit settings"), this);
   auto* sf = new QFormLayout(settings);
+  sf->setRowWrapPolicy(QFormLayout::WrapLongRows);  // a narrow dock puts a field below its label, never cuts it
   resolution_ = new QSpinBox(settings);
   resolution_->setObjectName("fitResolution");
   resolution_->setRange(1, 64);
@@ -66,8 +77,9 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   rrow->addWidget(resolution_);
   rrow->addWidget(new QLabel(tr("levels"), settings));
   rrow->addWidget(levels_);
-  rrow->addWidget(quads_, 1);
+  rrow->addStretch(1);
   sf->addRow(tr("Resolution"), rrow);
+  sf->addRow(QString(), quads_);  // its own row: the dock stays narrow
   normal_ = spring_spin(settings, tr("α: normal V-spring (curvature equalising), Eqs. 1–2"));
   normal_->setObjectName("fitNormal");
   tangential_ = spring_spin(settings, tr("β: tangential spring (even vertex spacing), Eqs. 3–4"));
@@ -77,9 +89,25 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   sf->addRow(tr("Normal spring"), normal_);
   sf->addRow(tr("Tangential spring"), tangential_);
   sf->addRow(tr("External spring"), external_);
+  uncertainty_ = new QDoubleSpinBox(settings);
+  uncertainty_->setObjectName("fitUncertainty");
+  uncertainty_->setRange(0.0, kMaxUncertaintyMm);
+  uncertainty_->setSingleStep(0.1);
+  uncertainty_->setDecimals(2);
+  uncertainty_->setSuffix(tr(" mm"));
+  uncertainty_->setKeyboardTracking(false);
+  uncertainty_->setToolTip(tr("σ: how far a drawn contour may be from the true boundary (the session's default; "
+                              "contours may state their own). The surface passes within it, averaging where "
+                              "contours disagree slightly, instead of through every point. 0 = exact interpolation."));
+  uncertainty_note_ = new QLabel(settings);
+  uncertainty_note_->setObjectName("fitUncertaintyNote");
+  uncertainty_note_->setWordWrap(true);
+  uncertainty_note_->setStyleSheet("color: #808080;");
+  sf->addRow(tr("Uncertainty σ"), uncertainty_);
+  sf->addRow(QString(), uncertainty_note_);
   defaults_ = new QPushButton(tr("Defaults"), settings);
   defaults_->setObjectName("fitDefaults");
-  defaults_->setToolTip(tr("Reset the fit settings to the defaults (undoable)"));
+  defaults_->setToolTip(tr("Reset the fit settings and the uncertainty to the defaults (undoable)"));
   auto* drow = new QHBoxLayout;
   drow->addWidget(defaults_);
   drow->addStretch();
@@ -89,6 +117,7 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   // Surface numbers
   auto* surface = new QGroupBox(tr("Surface"), this);
   auto* rf = new QFormLayout(surface);
+  rf->setRowWrapPolicy(QFormLayout::WrapLongRows);
   state_ = value_label(surface, "fitState");
   state_->setWordWrap(true);
   iterations_ = value_label(surface, "fitIterations");
@@ -101,7 +130,7 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   area_ = value_label(surface, "fitArea");
   mesh_ = value_label(surface, "fitMesh");
   time_ = value_label(surface, "fitTime");
-  time_->setWordWrap(true);
+  for (QLabel* l : {iterations_, residual_, area_, mesh_, time_}) l->setWordWrap(true);  // a narrow dock wraps them
   rf->addRow(tr("State"), state_);
   rf->addRow(tr("Volume"), volume_);
   rf->addRow(tr("Surface area"), area_);
@@ -121,8 +150,10 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   orow->addWidget(show_surface_);
   orow->addWidget(opacity_, 1);
   rf->addRow(orow);
-  support_ = new QCheckBox(tr("Colour by support (mm to nearest contour)"), surface);
+  support_ = new QCheckBox(tr("Colour by support (mm)"), surface);
   support_->setObjectName("fitSupport");
+  support_->setToolTip(tr("Colour the surface by its distance to the nearest contour point, mm (blue: on a contour; "
+                          "red: %1 mm or more, guessed)").arg(kSupportRangeMm));
   support_->setChecked(true);
   rf->addRow(support_);
   outline_ = new QCheckBox(tr("Outline in the 2D view"), surface);
@@ -135,6 +166,29 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   converge_->setEnabled(false);
   rf->addRow(converge_);
   layout->addWidget(surface);
+
+  // Conflicts of the shown result
+  conflicts_box_ = new QGroupBox(tr("Conflicts"), this);
+  conflicts_box_->setObjectName("fitConflictsBox");
+  conflicts_box_->setToolTip(tr("Where two contours disagree by more than their uncertainties allow, the stretch "
+                                "the others contradict counts less in the fit. Click one to select both contours "
+                                "and see the stretch (dashed red) on its slice and in 3D."));
+  auto* cl = new QVBoxLayout(conflicts_box_);
+  no_conflicts_ = new QLabel(tr("no conflicts"), conflicts_box_);
+  no_conflicts_->setObjectName("fitNoConflicts");
+  no_conflicts_->setWordWrap(true);
+  conflicts_ = new QListWidget(conflicts_box_);
+  conflicts_->setObjectName("fitConflicts");
+  conflicts_->setWordWrap(true);
+  conflicts_->setTextElideMode(Qt::ElideNone);
+  conflicts_->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  conflicts_->setSelectionMode(QAbstractItemView::SingleSelection);
+  conflicts_->setFocusPolicy(Qt::ClickFocus);  // keys stay with the studio's actions
+  conflicts_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Fixed);
+  conflicts_->installEventFilter(this);  // a new width re-wraps the rows
+  cl->addWidget(no_conflicts_);
+  cl->addWidget(conflicts_);
+  layout->addWidget(conflicts_box_);
 
   // Guidance
   auto* guide = new QGroupBox(tr("Where to draw next"), this);
@@ -163,6 +217,16 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   for (QSpinBox* s : {resolution_, levels_}) connect(s, qOverload<int>(&QSpinBox::valueChanged), this, &FitPanel::edited);
   for (QDoubleSpinBox* s : {normal_, tangential_, external_})
     connect(s, qOverload<double>(&QDoubleSpinBox::valueChanged), this, &FitPanel::edited);
+  connect(uncertainty_, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this](double mm) {
+    if (!syncing_) emit uncertaintyEdited(mm);
+  });
+  auto activated = [this](QListWidgetItem* item) {
+    if (!syncing_ && item) emit conflictActivated(item->data(Qt::UserRole).toInt());
+  };
+  // A click on another item, or the arrow keys, make it current; a click on
+  // the current one shows it again (after the plane was moved away).
+  connect(conflicts_, &QListWidget::currentItemChanged, this, [activated](QListWidgetItem* item) { activated(item); });
+  connect(conflicts_, &QListWidget::itemClicked, this, activated);
   connect(defaults_, &QPushButton::clicked, this, [this] {
     vspring::FitOptions d;
     d.observer = nullptr;
@@ -174,7 +238,7 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
     o.tangential_spring = d.tangential_spring;
     o.external_spring = d.external_spring;
     setSettings(o);
-    emit settingsEdited(o);
+    emit defaultsRequested(o);
   });
   connect(next_, &QPushButton::clicked, this, &FitPanel::nextPlaneRequested);
   connect(converge_, &QPushButton::clicked, this, &FitPanel::convergenceRequested);
@@ -184,7 +248,21 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   connect(opacity_, &QSlider::valueChanged, this, [this](int v) { emit opacityChanged(v / 100.0); });
 
   setSettings(vspring::FitOptions{});
+  setUncertainty(std::nullopt, vspring::FitOptions{}.uncertainty_mm);
   showNothing(tr("Draw at least 2 contours (on different planes) to fit a surface."));
+}
+
+void FitPanel::setUncertainty(std::optional<double> session_mm, double fallback_mm, int own) {
+  syncing_ = true;
+  const double mm = session_mm.value_or(fallback_mm);
+  uncertainty_->setMaximum(std::max(kMaxUncertaintyMm, mm));
+  uncertainty_->setValue(mm);
+  QStringList note;
+  if (!session_mm) note << tr("hand-drawn default");
+  if (own > 0) note << (own == 1 ? tr("1 contour states its own") : tr("%1 contours state their own").arg(own));
+  uncertainty_note_->setText(note.join("; "));
+  uncertainty_note_->setVisible(!note.isEmpty());
+  syncing_ = false;
 }
 
 void FitPanel::setSettings(const vspring::FitOptions& o) {
@@ -240,6 +318,7 @@ void FitPanel::showNothing(const QString& why) {
   change_->setText(QString());
   next_->setEnabled(false);
   setWarnings({});
+  showConflicts({});
 }
 
 void FitPanel::showOutcome(const FitOutcome& o, double shown_ms) {
@@ -270,6 +349,7 @@ void FitPanel::showOutcome(const FitOutcome& o, double shown_ms) {
   time_->setText(QString::asprintf("fit %.1f ms; on screen %.0f ms after the edit", r.fit_ms, shown_ms));
   next_->setEnabled(true);
   setWarnings(o.warnings);
+  showConflicts(r.conflicts);
 }
 
 void FitPanel::showGuidance(double unsupported_mm2, double surface_mm2, const QString& change) {
@@ -286,6 +366,83 @@ void FitPanel::setWarnings(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) lines << QStringLiteral("⚠ ") + QString::fromStdString(w);
   warnings_->setText(lines.join("\n"));
   warnings_->setVisible(!lines.isEmpty());
+}
+
+QString FitPanel::conflictText(const vspring::Conflict& c) {
+  return tr("contours %1 and %2: %3 mm (%4 counts less)")
+      .arg(c.contour_a)
+      .arg(c.contour_b)
+      .arg(c.gap_mm, 0, 'f', 1)
+      .arg(c.downweighted);
+}
+
+void FitPanel::showConflicts(const std::vector<vspring::Conflict>& conflicts) {
+  syncing_ = true;
+  conflicts_->clear();
+  for (size_t i = 0; i < conflicts.size(); ++i) {
+    const vspring::Conflict& c = conflicts[i];
+    auto* item = new QListWidgetItem(conflictText(c), conflicts_);
+    item->setData(Qt::UserRole, static_cast<int>(i));
+    item->setToolTip(tr("Contours %1 and %2 pass %3 mm apart near (%4, %5, %6) mm, more than their uncertainties "
+                        "allow. Points %7–%8 of contour %9 count less in the fit. Click to select both and show "
+                        "the stretch.")
+                         .arg(c.contour_a)
+                         .arg(c.contour_b)
+                         .arg(c.gap_mm, 0, 'f', 1)
+                         .arg(c.at.x(), 0, 'f', 1)
+                         .arg(c.at.y(), 0, 'f', 1)
+                         .arg(c.at.z(), 0, 'f', 1)
+                         .arg(c.first_point + 1)
+                         .arg(c.last_point + 1)
+                         .arg(c.downweighted));
+  }
+  conflicts_box_->setTitle(conflicts.empty() ? tr("Conflicts") : tr("Conflicts (%1)").arg(conflicts.size()));
+  no_conflicts_->setVisible(conflicts.empty());
+  conflicts_->setVisible(!conflicts.empty());
+  conflict_rows_width_ = -1;
+  fitConflictRows();
+  syncing_ = false;
+}
+
+void FitPanel::setCurrentConflict(int index) {
+  syncing_ = true;
+  if (index < 0 || index >= conflicts_->count()) {
+    conflicts_->setCurrentRow(-1);
+    conflicts_->clearSelection();
+  } else {
+    conflicts_->setCurrentRow(index);
+  }
+  syncing_ = false;
+}
+
+void FitPanel::fitConflictRows() {
+  // QListView sizes items as one line whatever its word wrap: give each item
+  // the height of its text wrapped at the list's width, and the list the
+  // height of its first kConflictRows rows (no blank space, no cut text).
+  const int n = conflicts_->count();
+  conflict_rows_width_ = conflicts_->width();
+  if (n == 0) return;
+  const QStyle* st = conflicts_->style();
+  int width = conflicts_->width() - 2 * conflicts_->frameWidth();
+  if (n > kConflictRows) width -= st->pixelMetric(QStyle::PM_ScrollBarExtent, nullptr, conflicts_);
+  const int margin = 2 * (st->pixelMetric(QStyle::PM_FocusFrameHMargin, nullptr, conflicts_) + 1) + 2;
+  const QFontMetrics fm(conflicts_->font());
+  int total = 0;
+  for (int i = 0; i < n; ++i) {
+    QListWidgetItem* item = conflicts_->item(i);
+    const QRect text = fm.boundingRect(QRect(0, 0, std::max(width - margin, 40), 1 << 20),
+                                       Qt::AlignLeft | Qt::TextWordWrap, item->text());
+    const int h = text.height() + 6;
+    item->setSizeHint(QSize(std::max(width, 40), h));
+    if (i < kConflictRows) total += h;
+  }
+  conflicts_->setFixedHeight(total + 2 * conflicts_->frameWidth());
+}
+
+bool FitPanel::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == conflicts_ && event->type() == QEvent::Resize && conflicts_->width() != conflict_rows_width_)
+    fitConflictRows();
+  return QWidget::eventFilter(watched, event);
 }
 
 }  // namespace trusmesh::studio

@@ -1,11 +1,18 @@
 // app/studio/fit_panel.h — the Fit panel (docked below the contour panel):
 //   - fit settings: resolution, refinement levels, the spring balance
-//     (normal, tangential, external), Defaults. Edits go to the session
-//     (settingsEdited -> SessionModel::setFitOptions: undoable, saved in the
-//     session's "fit" object that `trusmesh fit` reads);
+//     (normal, tangential, external), the session's default contour
+//     uncertainty sigma (mm; unset: the hand-drawn default), Defaults. Edits
+//     go to the session (settingsEdited -> SessionModel::setFitOptions,
+//     uncertaintyEdited -> SessionModel::setUncertainty: undoable, saved in
+//     the session's "fit" object and top-level "uncertainty_mm" that
+//     `trusmesh fit` reads);
 //   - the surface: state (fitting / warm preview / final / error),
 //     iterations, residual RMS (mm), enclosed volume (mL), surface area
 //     (mm^2), quads, watertightness, time;
+//   - the fit's conflicts: pairs of contours that disagree by more than
+//     their uncertainties allow, largest first ("contours 1 and 4: 12.3 mm
+//     (4 counts less)"); clicking one asks to show it (conflictActivated).
+//     Information, never a dialog;
 //   - display: show the surface in 3D, its opacity, colour by support, the
 //     2D outline;
 //   - where to draw next: the unsupported area and how much the last change
@@ -17,12 +24,15 @@
 
 #include <QWidget>
 
+#include <optional>
 #include <string>
 #include <vector>
 
 class QCheckBox;
 class QDoubleSpinBox;
+class QGroupBox;
 class QLabel;
+class QListWidget;
 class QPushButton;
 class QSlider;
 class QSpinBox;
@@ -40,6 +50,10 @@ class FitPanel : public QWidget {
   void setSettings(const vspring::FitOptions& options);
   /// The settings as the widgets show them (other fields from `base`).
   vspring::FitOptions settings(const vspring::FitOptions& base) const;
+  /// Shows the session's default uncertainty (no uncertaintyEdited()):
+  /// `session_mm`, or when unset `fallback_mm` marked as the hand-drawn
+  /// default; `own` contours state their own sigma.
+  void setUncertainty(std::optional<double> session_mm, double fallback_mm, int own = 0);
 
   /// A fit is running for the newest edit.
   void showFitting();
@@ -49,12 +63,25 @@ class FitPanel : public QWidget {
   void showNothing(const QString& why);
   /// The unsupported area and its change text ("" for none).
   void showGuidance(double unsupported_mm2, double surface_mm2, const QString& change);
+  /// Lists these conflicts (showOutcome() lists the result's; none: "no
+  /// conflicts"); no item is current afterwards.
+  void showConflicts(const std::vector<vspring::Conflict>& conflicts);
+  /// Makes conflict `index` the list's current item (-1: none), no conflictActivated().
+  void setCurrentConflict(int index);
+  /// The list's text for a conflict: "contours 1 and 4: 12.3 mm (4 counts less)".
+  static QString conflictText(const vspring::Conflict& c);
 
   QSpinBox* resolutionSpin() const { return resolution_; }
   QSpinBox* levelsSpin() const { return levels_; }
   QDoubleSpinBox* normalSpin() const { return normal_; }
   QDoubleSpinBox* tangentialSpin() const { return tangential_; }
   QDoubleSpinBox* externalSpin() const { return external_; }
+  QDoubleSpinBox* uncertaintySpin() const { return uncertainty_; }
+  /// "hand-drawn default" while the session states no default sigma.
+  QLabel* uncertaintyNote() const { return uncertainty_note_; }
+  QGroupBox* conflictsBox() const { return conflicts_box_; }
+  QListWidget* conflictList() const { return conflicts_; }
+  QLabel* noConflictsLabel() const { return no_conflicts_; }
   QPushButton* defaultsButton() const { return defaults_; }
   QPushButton* nextPlaneButton() const { return next_; }
   QPushButton* convergenceButton() const { return converge_; }
@@ -77,6 +104,13 @@ class FitPanel : public QWidget {
  signals:
   /// The user changed a setting (all widgets' values, other fields as last set).
   void settingsEdited(const vspring::FitOptions& options);
+  /// The user changed the session's default uncertainty sigma (mm).
+  void uncertaintyEdited(std::optional<double> mm);
+  /// Defaults: these settings (the panel's five at their defaults) and the
+  /// uncertainty unset, as one change.
+  void defaultsRequested(const vspring::FitOptions& options);
+  /// The user clicked (or moved the list to) conflict `index` of the shown result.
+  void conflictActivated(int index);
   void nextPlaneRequested();
   /// Play (or stop) the last cold fit's convergence M0 -> Mf in the 3D view.
   void convergenceRequested();
@@ -89,6 +123,8 @@ class FitPanel : public QWidget {
   void edited();
   void clearNumbers();
   void setWarnings(const std::vector<std::string>& warnings);
+  void fitConflictRows();  // item heights for the wrapped text at the list's width, and the list's height
+  bool eventFilter(QObject* watched, QEvent* event) override;
 
   vspring::FitOptions shown_;
   bool syncing_ = false;
@@ -97,6 +133,8 @@ class FitPanel : public QWidget {
   QDoubleSpinBox* normal_;
   QDoubleSpinBox* tangential_;
   QDoubleSpinBox* external_;
+  QDoubleSpinBox* uncertainty_;
+  QLabel* uncertainty_note_;
   QLabel* quads_;
   QPushButton* defaults_;
   QLabel* state_;
@@ -115,6 +153,10 @@ class FitPanel : public QWidget {
   QPushButton* next_;
   QPushButton* converge_;
   QLabel* warnings_;
+  QGroupBox* conflicts_box_;
+  QListWidget* conflicts_;
+  QLabel* no_conflicts_;
+  int conflict_rows_width_ = -1;  // the list width fitConflictRows() last fitted
 };
 
 }  // namespace trusmesh::studio

@@ -21,6 +21,7 @@ struct FitWorker::Job {
   std::vector<vspring::Contour> input;  // the fitter's form of `contours`
   std::vector<Contour> contours;
   vspring::FitOptions options;
+  std::optional<double> uncertainty_mm;  // the session's default
   bool warm_preview = true;
   Clock::time_point requested;
 };
@@ -41,7 +42,8 @@ FitWorker::~FitWorker() {
 }
 
 bool FitWorker::isLatestInput(const Session& s) const {
-  return has_request_ && same_fit_settings(s.fit, last_options_) && same_fit_contours(s.contours, last_contours_);
+  return has_request_ && s.uncertainty_mm == last_uncertainty_ && same_fit_settings(s.fit, last_options_) &&
+         same_fit_contours(s.contours, last_contours_);
 }
 
 void FitWorker::reset() { reset_pending_->store(true); }
@@ -59,10 +61,12 @@ void FitWorker::request(const Session& session) {
   job->contours = session.contours;
   job->options = session.fit;
   job->options.observer = nullptr;
+  job->uncertainty_mm = session.uncertainty_mm;
   job->warm_preview = warm_preview_;
   job->requested = Clock::now();
   last_contours_ = session.contours;
   last_options_ = job->options;
+  last_uncertainty_ = session.uncertainty_mm;
   has_request_ = true;
   latest_->store(job->generation);
   pool_.clear();  // queued, not started: superseded
@@ -87,6 +91,7 @@ void FitWorker::request(const Session& session) {
       o->generation = gen;
       o->contours = job->contours;
       o->options = job->options;
+      o->uncertainty_mm = job->uncertainty_mm;
       o->requested = job->requested;
       return o;
     };

@@ -27,6 +27,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,7 @@ struct FitOutcome {
   std::shared_ptr<const MeshSlicer> slicer;  ///< cuts fit.mesh by planes (null if it could not be built)
   std::vector<Contour> contours;  ///< the session contours it was fitted to
   vspring::FitOptions options;    ///< the options used (observer cleared)
+  std::optional<double> uncertainty_mm;  ///< the session's default uncertainty (Session::uncertainty_mm) it was fitted with
   std::string error;              ///< Kind::Failed: why (e.g. "at least 2 contours are needed ...")
   /// Cold fits (Kind::Final): the surface as it converged, from the placed
   /// template M0 to the final, refined surface Mf (the seed's Fig. 14c), at
@@ -87,7 +89,8 @@ class FitWorker : public QObject {
   /// Fits `session`'s contours with its fit options (its `fit`), off the GUI
   /// thread; returns at once. Supersedes any older request.
   void request(const Session& session);
-  /// Whether `session` is the input of the latest request (contours and fit settings).
+  /// Whether `session` is the input of the latest request (contours, fit
+  /// settings and the default uncertainty).
   bool isLatestInput(const Session& session) const;
   /// Forgets the warm start (a new session): the next fit starts cold.
   void reset();
@@ -121,6 +124,7 @@ class FitWorker : public QObject {
   quint64 requested_gen_ = 0, done_gen_ = 0;
   std::vector<Contour> last_contours_;
   vspring::FitOptions last_options_;
+  std::optional<double> last_uncertainty_;
   bool has_request_ = false;
   bool warm_preview_ = true;
   std::shared_ptr<const FitOutcome> current_;

@@ -4,6 +4,7 @@
 #include "app/studio/slice_coordinator.h"
 #include "app/studio/slice_view_widget.h"
 #include "app/studio/volume_view_widget.h"
+#include "core/contour_list.h"
 
 #include <QCoreApplication>
 #include <QElapsedTimer>
@@ -14,12 +15,46 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace trusmesh::studio {
 
 namespace {
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool same_pair(const vspring::Conflict& a, const vspring::Conflict& b) {
+  return a.contour_a == b.contour_a && a.contour_b == b.contour_b && a.downweighted == b.downweighted;
+}
+
+/// The fitted contour a conflict down-weights (by position, checked by id), or null.
+const Contour* downweighted_contour(const FitOutcome& o, const vspring::Conflict& c) {
+  const auto i = static_cast<size_t>(c.downweighted_index);
+  if (c.downweighted_index >= 0 && i < o.contours.size() && o.contours[i].id == c.downweighted) return &o.contours[i];
+  for (const Contour& k : o.contours)
+    if (k.id == c.downweighted) return &k;
+  return nullptr;
+}
+
+/// Points first_point..last_point of `c` (a closed contour's may wrap past
+/// its end), at least two.
+std::vector<Eigen::Vector3d> stretch_of(const Contour& c, int first, int last) {
+  const int n = static_cast<int>(c.points.size());
+  std::vector<Eigen::Vector3d> out;
+  if (n < 2) return out;
+  first = std::clamp(first, 0, n - 1);
+  last = std::clamp(last, 0, n - 1);
+  if (first > last && !c.closed) std::swap(first, last);
+  if (first == last) {  // one point: it and its neighbours
+    first = std::max(first - 1, 0);
+    last = std::min(last + 1, n - 1);
+  }
+  for (int i = first;; i = (i + 1) % n) {
+    out.push_back(c.points[static_cast<size_t>(i)]);
+    if (i == last || static_cast<int>(out.size()) > n) break;
+  }
+  return out;
 }
 }  // namespace
 
@@ -34,6 +69,7 @@ LiveFit::LiveFit(SliceCoordinator* coordinator, SessionModel* model, SliceViewWi
       panel_(new FitPanel(window)),
       surface_(std::make_unique<SurfaceView3D>(volume->renderer())),
       cut_(std::make_unique<SurfaceCut2D>(slice->renderer())),
+      mark_(std::make_unique<ConflictMark>(slice->renderer(), volume->renderer(), volume->overlayRenderer())),
       unsupported_change_(std::numeric_limits<double>::quiet_NaN()),
       play_timer_(new QTimer(this)) {
   surface_->setOpacity(panel_->opacitySlider()->value() / 100.0);
@@ -43,10 +79,23 @@ LiveFit::LiveFit(SliceCoordinator* coordinator, SessionModel* model, SliceViewWi
     previous_final_.reset();
     next_.reset();
     unsupported_change_ = std::numeric_limits<double>::quiet_NaN();
+    clearConflict();
   });
   connect(model_, &SessionModel::contoursChanged, this, &LiveFit::sessionChanged);
-  connect(model_, &SessionModel::fitSettingsChanged, this, [this] { panel_->setSettings(model_->session().fit); });
+  connect(model_, &SessionModel::contoursChanged, this, &LiveFit::syncUncertainty);  // contours with their own sigma
+  connect(model_, &SessionModel::fitSettingsChanged, this, [this] {
+    panel_->setSettings(model_->session().fit);
+    syncUncertainty();
+  });
+  connect(model_, &SessionModel::selectionChanged, this, [this] {
+    // Selecting anything but the conflict's two contours ends its mark.
+    if (conflict_ && model_->selection() != std::set<int>{conflict_->contour_a, conflict_->contour_b}) clearConflict();
+  });
   connect(panel_, &FitPanel::settingsEdited, this, [this](const vspring::FitOptions& o) { model_->setFitOptions(o); });
+  connect(panel_, &FitPanel::uncertaintyEdited, this, [this](std::optional<double> mm) { model_->setUncertainty(mm); });
+  connect(panel_, &FitPanel::defaultsRequested, this,
+          [this](const vspring::FitOptions& o) { model_->setFitSettings(o, std::nullopt); });
+  connect(panel_, &FitPanel::conflictActivated, this, [this](int index) { showConflict(index); });
   connect(panel_, &FitPanel::nextPlaneRequested, this, [this] { goToNextPlane(); });
   connect(panel_, &FitPanel::convergenceRequested, this, [this] {
     if (playingConvergence())
@@ -84,6 +133,14 @@ LiveFit::LiveFit(SliceCoordinator* coordinator, SessionModel* model, SliceViewWi
   connect(coord_, &SliceCoordinator::planeChanged, this, &LiveFit::updateCut);
   connect(worker_, &FitWorker::updated, this, &LiveFit::apply);
   panel_->setSettings(model_->session().fit);
+  syncUncertainty();
+}
+
+void LiveFit::syncUncertainty() {
+  const Session& s = model_->session();
+  const int own = static_cast<int>(
+      std::count_if(s.contours.begin(), s.contours.end(), [](const Contour& c) { return c.uncertainty_mm.has_value(); }));
+  panel_->setUncertainty(s.uncertainty_mm, s.fit.uncertainty_mm, own);
 }
 
 LiveFit::~LiveFit() = default;
@@ -151,6 +208,7 @@ void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
   (final ? final_ms_ : preview_ms_) = ms;
 
   if (!o->ok()) {
+    clearConflict();
     panel_->setConvergence(false, false);
     if (o->contours.size() < 2)
       panel_->showNothing(tr("Draw at least 2 contours (on different planes) to fit a surface (%1 so far).").arg(o->contours.size()));
@@ -163,6 +221,16 @@ void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
   }
   panel_->showOutcome(*o, ms);
   panel_->setConvergence(!o->convergence.empty(), false);
+  if (conflict_) {  // still there (maybe with another stretch or gap)? Then it stays marked.
+    const auto& cs = o->fit.report.conflicts;
+    const auto it = std::find_if(cs.begin(), cs.end(), [this](const vspring::Conflict& c) { return same_pair(c, *conflict_); });
+    if (it == cs.end()) {
+      clearConflict();
+    } else {
+      markConflict(*o, *it);
+      panel_->setCurrentConflict(static_cast<int>(it - cs.begin()));
+    }
+  }
   QString change;
   if (final) {
     unsupported_change_ = std::numeric_limits<double>::quiet_NaN();
@@ -223,8 +291,64 @@ void LiveFit::stopConvergence() {
 }
 
 void LiveFit::updateCut() {
-  cut_->update(coord_->plane());
+  const SlicePlane& plane = coord_->plane();
+  cut_->update(plane);
+  // The mark shows on the slice where its contour does (the 2D view's tolerance).
+  const auto& v = coord_->volume();
+  mark_->update(plane, v ? 0.5 * voxel_step(v->grid, plane.normal()) : 0.25);
   slice_->scheduleRender();
+}
+
+void LiveFit::markConflict(const FitOutcome& o, const vspring::Conflict& c) {
+  conflict_ = c;
+  const Contour* k = downweighted_contour(o, c);
+  mark_->setStretch(k ? stretch_of(*k, c.first_point, c.last_point) : std::vector<Eigen::Vector3d>{});
+  updateCut();
+  volume_->scheduleRender();
+}
+
+void LiveFit::clearConflict() {
+  if (!conflict_ && mark_->empty()) return;
+  conflict_.reset();
+  mark_->clear();
+  panel_->setCurrentConflict(-1);
+  slice_->scheduleRender();
+  volume_->scheduleRender();
+}
+
+bool LiveFit::showConflict(int index) {
+  if (!shown_ || !shown_->ok() || index < 0 || index >= static_cast<int>(shown_->fit.report.conflicts.size()))
+    return false;
+  const auto o = shown_;  // kept alive through the signals below
+  const vspring::Conflict& c = o->fit.report.conflicts[static_cast<size_t>(index)];
+  const Contour* k = downweighted_contour(*o, c);
+  if (!k) return false;
+  conflict_ = c;  // first: the selection below keeps it
+  panel_->setCurrentConflict(index);
+  model_->selectContours({c.contour_a, c.contour_b}, c.downweighted);
+  // Selecting moves the plane to the contour's (MainWindow); when the
+  // selection was already this pair, move it here.
+  const int i = find_contour(model_->session(), c.downweighted);
+  const Contour& on = i >= 0 ? model_->session().contours[static_cast<size_t>(i)] : *k;
+  try {
+    const SlicePlane target = plane_for_contour(on, coord_->plane());
+    const SlicePlane& now = coord_->plane();
+    if ((target.origin() - now.origin()).norm() > 1e-9 || (target.e1() - now.e1()).norm() > 1e-12 ||
+        (target.e2() - now.e2()).norm() > 1e-12)
+      coord_->setPlane(target);
+  } catch (const std::exception& e) {
+    emit message(tr("Conflict: %1").arg(QString::fromUtf8(e.what())));
+  }
+  markConflict(*o, c);
+  // Centre the view on the stretch (the plane stays the contour's).
+  const auto& st = mark_->stretch();
+  if (!st.empty()) slice_->centerOn(coord_->plane().to_plane(st[st.size() / 2]));
+  emit message(tr("Conflict: contours %1 and %2 pass %3 mm apart; the dashed red stretch of contour %4 counts less")
+                   .arg(c.contour_a)
+                   .arg(c.contour_b)
+                   .arg(c.gap_mm, 0, 'f', 1)
+                   .arg(c.downweighted));
+  return true;
 }
 
 bool LiveFit::goToNextPlane() {

@@ -4,8 +4,11 @@
 // surface, coloured by support, with its colour bar), the 2D view (the
 // surface's cut through the current slice, updated as the plane moves) and
 // the Fit panel (numbers, unsupported area and how much the last change
-// reduced it, warnings). "Next plane" (key N) orients the slice through the
-// least-supported region (core/guidance.h next_plane).
+// reduced it, warnings, conflicts). "Next plane" (key N) orients the slice
+// through the least-supported region (core/guidance.h next_plane). A conflict
+// clicked in the panel selects its two contours, moves the slice to the
+// down-weighted one's plane and marks the down-weighted stretch (dashed red,
+// 2D and 3D) until the selection changes or a result without it arrives.
 //
 // What other parts use: fittedMesh() — the final surface of the session as
 // it is now, equal to `trusmesh fit` on the saved session — and
@@ -45,6 +48,7 @@ class LiveFit : public QObject {
   FitPanel* panel() const { return panel_; }
   SurfaceView3D* surface3D() const { return surface_.get(); }
   SurfaceCut2D* cut2D() const { return cut_.get(); }
+  ConflictMark* conflictMark() const { return mark_.get(); }
 
   /// The final (cold-fit) surface for the session's current contours and fit
   /// settings, world LPS mm, closed and outward; nullopt while a fit is in
@@ -63,6 +67,17 @@ class LiveFit : public QObject {
   /// at an orientation crossing it. False (and a message) without a surface.
   bool goToNextPlane();
   const std::optional<NextPlane>& lastNextPlane() const { return next_; }
+
+  /// Conflict `index` of the shown result (FitReport::conflicts): selects
+  /// both contours (the down-weighted one current), moves the slice to the
+  /// down-weighted contour's plane (as selecting it in the list does),
+  /// centred on its down-weighted stretch, and marks that stretch in both
+  /// views. False (and nothing changes) if there is no such conflict.
+  bool showConflict(int index);
+  /// The conflict marked now (one of shown()'s), or nullopt.
+  const std::optional<vspring::Conflict>& markedConflict() const { return conflict_; }
+  /// Removes the mark (the selection stays).
+  void clearConflict();
 
   /// The seed's Fig. 14c: shows the shown cold fit's convergence frames
   /// (FitOutcome::convergence, M0 -> Mf) one after another in the 3D view,
@@ -101,6 +116,8 @@ class LiveFit : public QObject {
   void sessionChanged();
   void apply(const std::shared_ptr<const FitOutcome>& outcome);
   void updateCut();
+  void syncUncertainty();  // the panel's sigma from the session
+  void markConflict(const FitOutcome& o, const vspring::Conflict& c);
   bool endReplay();  // stops a replay's timer and state (no render); false if none ran
 
   SliceCoordinator* coord_;
@@ -111,6 +128,8 @@ class LiveFit : public QObject {
   FitPanel* panel_;
   std::unique_ptr<SurfaceView3D> surface_;
   std::unique_ptr<SurfaceCut2D> cut_;
+  std::unique_ptr<ConflictMark> mark_;
+  std::optional<vspring::Conflict> conflict_;  // marked now
   std::shared_ptr<const FitOutcome> shown_;
   std::shared_ptr<const FitOutcome> previous_final_;
   std::optional<NextPlane> next_;

@@ -2,6 +2,9 @@
 
 #include "app/studio/fit_settings.h"
 
+#include <cmath>
+#include <stdexcept>
+
 namespace trusmesh::studio {
 
 void SessionModel::reset(Session session) {
@@ -9,6 +12,7 @@ void SessionModel::reset(Session session) {
   history_.clear();
   hidden_.clear();
   selected_ = 0;
+  selection_.clear();
   emit sessionReplaced();
   emit contoursChanged();
   emit fitSettingsChanged();
@@ -49,16 +53,37 @@ void SessionModel::removeContour(int id) {
   history_.push(session_);
   session_.contours.erase(session_.contours.begin() + i);
   hidden_.erase(id);
-  if (selected_ == id) select(0);
+  dropMissingFromSelection();
   changed();
 }
 
 void SessionModel::setFitOptions(const vspring::FitOptions& options) {
-  if (session_.has_fit && same_fit_settings(session_.fit, options)) return;
+  setFitSettings(options, session_.uncertainty_mm);
+}
+
+void SessionModel::setUncertainty(std::optional<double> mm) {
+  if (mm && !(std::isfinite(*mm) && *mm >= 0))
+    throw std::invalid_argument("the contour uncertainty must be a finite number of mm >= 0");
+  if (mm == session_.uncertainty_mm) return;
   history_.push(session_);
-  session_.fit = options;
-  session_.fit.observer = nullptr;
-  session_.has_fit = true;
+  session_.uncertainty_mm = mm;
+  changed();
+  emit fitSettingsChanged();
+}
+
+void SessionModel::setFitSettings(const vspring::FitOptions& options, std::optional<double> uncertainty_mm) {
+  if (uncertainty_mm && !(std::isfinite(*uncertainty_mm) && *uncertainty_mm >= 0))
+    throw std::invalid_argument("the contour uncertainty must be a finite number of mm >= 0");
+  const bool fit = !(session_.has_fit && same_fit_settings(session_.fit, options));
+  const bool sigma = uncertainty_mm != session_.uncertainty_mm;
+  if (!fit && !sigma) return;
+  history_.push(session_);
+  if (fit) {
+    session_.fit = options;
+    session_.fit.observer = nullptr;
+    session_.has_fit = true;
+  }
+  session_.uncertainty_mm = uncertainty_mm;
   changed();
   emit fitSettingsChanged();
 }
@@ -66,7 +91,7 @@ void SessionModel::setFitOptions(const vspring::FitOptions& options) {
 bool SessionModel::undo() {
   if (!history_.can_undo()) return false;
   session_ = history_.undo(session_);
-  if (selected_ && find_contour(session_, selected_) < 0) select(0);
+  dropMissingFromSelection();
   changed();
   emit fitSettingsChanged();
   return true;
@@ -75,7 +100,7 @@ bool SessionModel::undo() {
 bool SessionModel::redo() {
   if (!history_.can_redo()) return false;
   session_ = history_.redo(session_);
-  if (selected_ && find_contour(session_, selected_) < 0) select(0);
+  dropMissingFromSelection();
   changed();
   emit fitSettingsChanged();
   return true;
@@ -91,9 +116,33 @@ void SessionModel::setVisible(int id, bool visible) {
 }
 
 void SessionModel::select(int id) {
-  if (id == selected_) return;
+  if (id == selected_ && selection_.size() == (id ? 1u : 0u)) return;
   selected_ = id;
+  selection_.clear();
+  if (id) selection_.insert(id);
   emit selectionChanged(id);
+}
+
+void SessionModel::selectContours(const std::vector<int>& ids, int primary) {
+  std::set<int> chosen;
+  for (int id : ids)
+    if (id > 0 && find_contour(session_, id) >= 0) chosen.insert(id);
+  if (!chosen.count(primary)) primary = chosen.empty() ? 0 : *chosen.begin();
+  if (chosen == selection_ && primary == selected_) return;
+  selection_ = std::move(chosen);
+  selected_ = primary;
+  emit selectionChanged(primary);
+}
+
+void SessionModel::dropMissingFromSelection() {
+  if (selected_ && find_contour(session_, selected_) < 0) {  // the current one went: nothing stays selected
+    select(0);
+    return;
+  }
+  std::vector<int> kept;
+  for (int id : selection_)
+    if (find_contour(session_, id) >= 0) kept.push_back(id);
+  if (kept.size() != selection_.size()) selectContours(kept, selected_);
 }
 
 void SessionModel::setDirty(bool d) {

@@ -413,7 +413,7 @@ void SliceViewWidget::updateOverlays() {
       l.closed = c.closed;
       l.color = color;
       for (const auto& p : c.points) l.points.push_back(lift(plane.to_plane(p)));
-      if (c.id == model_->selected()) selected.push_back(l);
+      if (model_->isSelected(c.id)) selected.push_back(l);
       on.push_back(std::move(l));
     } else {
       for (const auto& x : plane_crossings(c, plane)) {

@@ -72,18 +72,17 @@ VolumeViewWidget::VolumeViewWidget(SliceCoordinator* coordinator, SessionModel* 
   // against it): the parts behind the slice or a surface still show, so the
   // user sees every contour from any side.
   {
-    vtkNew<vtkRenderer> ghosts;
     renderWindow()->SetNumberOfLayers(std::max(2, renderWindow()->GetNumberOfLayers()));
-    ghosts->SetLayer(1);
-    ghosts->SetActiveCamera(renderer_->GetActiveCamera());
-    ghosts->InteractiveOff();
+    ghosts_->SetLayer(1);
+    ghosts_->SetActiveCamera(renderer_->GetActiveCamera());
+    ghosts_->InteractiveOff();
     for (auto [pd, width] : {std::pair{contours_pd_.Get(), 2.0}, std::pair{current_pd_.Get(), 4.0}}) {
       vtkNew<vtkActor> ghost;
       setup_lines(ghost, pd, width, true, {1, 1, 1}, 0.3);
       ghost->PickableOff();
-      ghosts->AddActor(ghost);
+      ghosts_->AddActor(ghost);
     }
-    renderWindow()->AddRenderer(ghosts);
+    renderWindow()->AddRenderer(ghosts_);
   }
 
   rgba_->SetExtent(0, 0, 0, 0, 0, 0);
@@ -302,7 +301,7 @@ void VolumeViewWidget::updateContours() {
   for (const Contour& c : model_->session().contours) {
     if (!model_->isVisible(c.id)) continue;
     Polyline l{c.points, c.closed, contour_color(c.id)};
-    if (c.id == model_->selected() || lies_on_plane(c, plane, tol))
+    if (model_->isSelected(c.id) || lies_on_plane(c, plane, tol))
       current.push_back(std::move(l));
     else
       others.push_back(std::move(l));

@@ -48,6 +48,10 @@ class VolumeViewWidget : public QVTKOpenGLNativeWidget {
   int renderCount() const { return render_count_; }
   /// The 3D renderer (world mm).
   vtkRenderer* renderer() const { return renderer_.Get(); }
+  /// The layer above renderer() (same camera, no depth test against the
+  /// scene) where the contours show faintly through the slice and the
+  /// surface; others add faint copies of their marks here.
+  vtkRenderer* overlayRenderer() const { return ghosts_.Get(); }
   /// Time of the last slice reslice + colour mapping, ms.
   double lastUpdateMs() const { return last_update_ms_; }
   /// Minimum time between renders while the user drags in the 2D view.
@@ -83,6 +87,7 @@ class VolumeViewWidget : public QVTKOpenGLNativeWidget {
   double last_update_ms_ = 0;
 
   vtkNew<vtkRenderer> renderer_;
+  vtkNew<vtkRenderer> ghosts_;
   vtkNew<vtkPolyData> outline_pd_, contours_pd_, current_pd_, slice_edge_pd_;
   vtkNew<vtkActor> outline_actor_, contours_actor_, current_actor_, slice_edge_actor_;
   vtkNew<vtkImageData> rgba_;

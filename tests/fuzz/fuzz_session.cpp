@@ -2,7 +2,7 @@
 // (io/session_json). Any input may be refused, but only with a FileError;
 // an accepted session must serialise (no std::invalid_argument: the parser
 // accepted nothing the writer refuses) and read back to the same session
-// (contours bit for bit, options, kept unknown fields), and the written text
+// (contours bit for bit, uncertainties, options, kept unknown fields), and the written text
 // must be a fixed point (serialise(parse(serialise(s))) == serialise(s)).
 #include "fuzz_common.h"
 #include "io/session_json.h"
@@ -40,6 +40,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (s.contours[i].extra != back.contours[i].extra) fuzz::broken("a contour's unknown fields changed");
   if (s.extra != back.extra || s.fit_extra != back.fit_extra || s.has_fit != back.has_fit)
     fuzz::broken("unknown fields or the fit object changed");
+  if (s.uncertainty_mm.has_value() != back.uncertainty_mm.has_value() ||
+      (s.uncertainty_mm && !fuzz::same(*s.uncertainty_mm, *back.uncertainty_mm)))
+    fuzz::broken("the session's default uncertainty changed");
   if (s.image.has_value() != back.image.has_value() || (s.image && (s.image->path != back.image->path ||
                                                                     s.image->sha256 != back.image->sha256 ||
                                                                     s.image->extra != back.image->extra)))

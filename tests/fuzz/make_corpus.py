@@ -46,6 +46,14 @@ full = {
     "future": {"nested": [None, True, "x"]},
 }
 put("session", "full.json", json.dumps(full, indent=2) + "\n")
+put("session", "uncertainty.json", json.dumps({
+    "format": "trusmesh.session", "version": 1, "uncertainty_mm": 0.75,
+    "contours": [
+        {"id": 2, "closed": True, "uncertainty_mm": 0, "points": ring(1.0)},
+        {"id": 5, "uncertainty_mm": 1.25, "points": [[1, 2, 3], [4, 5, 6]]},
+        {"id": 6, "points": [[0, 1, 2], [3, 4, 5]]},
+    ],
+}, indent=2) + "\n")
 put("session", "newer-version.json", '{"format": "trusmesh.session", "version": 2, "contours": []}')
 put("session", "bad-point.json",
     '{"format": "trusmesh.session", "version": 1, "contours": [{"id": 1, "points": [[0, 0, 0], [1, 2]]}]}')

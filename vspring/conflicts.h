@@ -1,0 +1,85 @@
+// vspring/conflicts.h — internal to vspring: where two contours contradict
+// each other (docs/method.md, "Conflicts"). Works in the fit's canonical
+// frame on the resampled contour points and their residuals to the fitted
+// surface; the caller maps `at` back to world coordinates.
+#pragma once
+
+#include "vspring/deform.h"
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace vspring::detail {
+
+/// The resampled contours: which samples belong to which contour, and where
+/// along it they lie, so that sample ranges map back to the drawn points.
+struct Samples {
+  std::vector<int> offsets;                     ///< #contours + 1: contour c owns samples [offsets[c], offsets[c+1])
+  std::vector<bool> closed;                     ///< per contour
+  std::vector<double> arc;                      ///< #P: arc length of each sample along its contour, mm
+  std::vector<std::vector<double>> input_arc;   ///< per contour, per drawn point: arc length, mm
+};
+
+struct ConflictInput {
+  const Points& Q;                    ///< #P samples, canonical frame
+  const Samples& samples;
+  const Eigen::VectorXd& residual;    ///< #P signed distance to the fitted surface along its normal, mm
+  const Eigen::VectorXd& weight;      ///< #P robust weights in [0, 1]
+  const Points& normal;               ///< #P unit surface normals at the samples' closest surface points
+  const std::vector<double>& sigma;   ///< per contour uncertainty, mm
+  const std::vector<int>& ids;        ///< per contour id for messages
+  double window_mm;                   ///< crossings further apart than this are not compared
+  double floor_mm;                    ///< least gap ever reported
+  /// Report a pair only if one of the two is more than half the threshold
+  /// off the fitted surface at the crossing (what the fit actually set
+  /// aside); false lists every candidate, for judging.
+  bool need_residual = true;
+};
+
+/// Two contours conflict where they cross: contour a meets plane b and
+/// contour b meets plane a near the same place (within window_mm), and the
+/// two crossing points are further apart along the boundary normal there
+/// (the cross product of the two contours' tangents) than
+/// max(floor_mm, kConflictSigmas * sqrt(sigma_a^2 + sigma_b^2)). One
+/// conflict per pair (its largest gap); the contour further from the fitted
+/// surface is the down-weighted one, its stretch the run of samples around
+/// the crossing whose weight is below 1/2. Largest gap first; `at` in the
+/// canonical frame.
+std::vector<Conflict> find_conflicts(const ConflictInput& in);
+
+/// A conflict with the samples at which the two contours cross (global
+/// sample indices, the nearer end of each crossing segment).
+struct CrossingConflict {
+  Conflict conflict;
+  int sample_a = 0, sample_b = 0;
+};
+/// find_conflicts with the crossing samples.
+std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in);
+
+/// The contiguous run of samples of contour c around sample k for which
+/// `in_run` holds (wrapping on closed contours): [first, last] global indices.
+template <class Pred>
+std::pair<int, int> run_around(const Samples& s, size_t c, int k, Pred in_run) {
+  const int o0 = s.offsets[c], o1 = s.offsets[c + 1], n = o1 - o0;
+  int lo = k, hi = k;
+  if (!in_run(k)) return {k, k};
+  for (int step = 0; step < n; ++step) {
+    int prev = lo - 1;
+    if (prev < o0) { if (!s.closed[c]) break; prev = o1 - 1; }
+    if (!in_run(prev) || prev == hi) break;
+    lo = prev;
+  }
+  for (int step = 0; step < n; ++step) {
+    int next = hi + 1;
+    if (next >= o1) { if (!s.closed[c]) break; next = o0; }
+    if (!in_run(next) || next == lo) break;
+    hi = next;
+  }
+  return {lo, hi};
+}
+
+/// How many sigmas (of the pair's combined uncertainty) a gap must exceed
+/// to be reported.
+constexpr double kConflictSigmas = 4.0;
+
+}  // namespace vspring::detail
