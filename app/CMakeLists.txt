@@ -13,6 +13,7 @@ add_executable(trusmesh
   cli/cmd_study.cpp
   cli/cmd_info.cpp
   cli/truth.cpp
+  cli/validators.cpp
 )
 target_include_directories(trusmesh PRIVATE ${CLI11_INCLUDE_DIR})
 target_compile_definitions(trusmesh PRIVATE TRUSMESH_VERSION="${PROJECT_VERSION}")

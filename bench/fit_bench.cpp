@@ -104,8 +104,9 @@ void BM_Fit30Partial(benchmark::State& state) {
 }
 BENCHMARK(BM_Fit30Partial)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// A dense session: 15 closed contours on oblique planes, resampled at
-// 0.1 mm (about 12,000 points), default level.
+// A dense session: 15 closed contours on oblique planes drawn with a point
+// every 0.1 mm (about 12,000 points, like a session drawn by dragging),
+// default options (the fit resamples them to 0.5 mm).
 void BM_FitDense15Closed(benchmark::State& state) {
   static const vspring::TriMesh truth = trusmesh::shape_mesh(trusmesh::prostate_like_shape({10, -20, 35}), 64);
   trusmesh::SampleOptions s;
@@ -117,9 +118,11 @@ void BM_FitDense15Closed(benchmark::State& state) {
   session.contours = trusmesh::sample_contours(truth, s);
   const auto cs = trusmesh::to_fit_input(session);
   vspring::FitOptions o;
-  o.sample_spacing_mm = 0.1;
   vspring::FitResult r;
   for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  long drawn = 0;
+  for (const auto& c : cs) drawn += static_cast<long>(c.points.rows());
+  state.counters["drawn_points"] = static_cast<double>(drawn);
   report(state, r, cs);
   state.counters["converged"] = r.report.converged;
 }

@@ -115,7 +115,7 @@ class UncertaintyCli : public trusmesh::testing::CliTest {
     const std::string out = path("out.stl"), rep = path("report.json");
     std::filesystem::remove(rep);
     const CliResult r = run("fit " + sh_quote(session) + " -o " + sh_quote(out) + " --report " + sh_quote(rep) + " " + extra);
-    if (report && (r.code == 0 || r.code == 1)) *report = nlohmann::json::parse(slurp(rep));
+    if (report && r.code == 0) *report = nlohmann::json::parse(slurp(rep));
     return r;
   }
   std::string save(const std::string& name, const Session& s) {
@@ -235,11 +235,10 @@ TEST_F(UncertaintyCli, CleanSessionHasNoConflicts) {
   EXPECT_TRUE(j["conflicts"].empty()) << j["conflicts"].dump();
 }
 
-// OPEN BUG (issue 10, left open): on this small ellipsoid the 12 mm
-// displaced stretch folds the 384-quad surface (10-60 self-intersections
-// with the energy solver), even where the stretch is set aside. Enable
-// once fixed.
-TEST_F(UncertaintyCli, DISABLED_DisplacedContourStillGivesAValidSurface) {
+// On this small ellipsoid the 12 mm displaced stretch, partly set aside,
+// would fold the 384-quad surface (41 self-intersections before the fold
+// guard of vspring/deform.cpp stiffened it).
+TEST_F(UncertaintyCli, DisplacedContourStillGivesAValidSurface) {
   nlohmann::json j;
   const CliResult r = fit(save("displaced.json", ellipsoid_session(true)), "", &j);
   EXPECT_EQ(r.code, 0) << r.out << r.err;
@@ -261,9 +260,7 @@ TEST_F(UncertaintyCli, DisplacedContourIsReportedUnderItsSessionId) {
   const Session s = ellipsoid_session(true);
   nlohmann::json j;
   const CliResult r = fit(save("displaced.json", s), "", &j);
-  // Exit 1 (the surface fails its check) is the open self-intersection
-  // bug below; the conflict report is what this test is about.
-  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.out << r.err;
+  ASSERT_EQ(r.code, 0) << r.out << r.err;  // still a valid surface
 
   ASSERT_FALSE(j["conflicts"].empty()) << r.out;
   for (const auto& c : j["conflicts"]) {

@@ -170,6 +170,16 @@ struct SolveState {
 constexpr double kMembranePerAlpha = 10.0;
 /// At most this many conflicts are judged (each costs a base-level fit).
 constexpr int kMaxJudgedConflicts = 6;
+/// Steps without a smaller largest move after which a level stops
+/// unconverged.
+constexpr int kStallSteps = 15;
+/// Vertices further from the frame's centre than this many times the
+/// farthest contour sample mean the step diverged.
+constexpr double kDivergedReach = 3.0;
+/// A folded surface is fitted again with the internal energy this many
+/// times stronger, at most kFoldRetries times.
+constexpr double kFoldStiffening = 4.0;
+constexpr int kFoldRetries = 3;
 /// Rounds of judging and refitting.
 constexpr int kJudgeRounds = 3;
 /// Outer steps of a judging fit (warm-started from the current surface).
@@ -198,14 +208,14 @@ constexpr int kWarmUpSteps = 2;
 /// with Eqs. 3–4. Stops when the largest normal move is below `tol` (with
 /// the robust scale at its final value) or after `max_steps`.
 LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const FitOptions& o, bool robust, double tol,
-                       int max_steps, int level, int iteration_offset) {
+                       int max_steps, int level, int iteration_offset, double stiffness = 1.0) {
   const Eigen::Index nv = m.V.rows(), np = pb.Q.rows();
   detail::Topology topo;
   topo.adj = vertex_neighbors(m.F, static_cast<int>(nv));
   detail::retriangulate(m, topo);
   detail::assign(m, topo, pb.Q, st.asg);
   const double edge = detail::mean_edge_length(m, topo.adj);
-  const double lambda1 = o.normal_spring * kMembranePerAlpha;
+  const double lambda1 = stiffness * o.normal_spring * kMembranePerAlpha;
   const double gamma = o.external_spring;
   const bool laplacian = o.smoothing == Smoothing::Laplacian;
   if (st.rho.size() != np) st.rho = Eigen::VectorXd::Ones(np);
@@ -225,6 +235,10 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
     for (int k = 0; k < 4; ++k)
       for (int l = 0; l < 4; ++l) pattern.emplace_back(m.F(f, k), m.F(f, l), 0.0);
   LevelStats out;
+  // A step that throws vertices far beyond the contours has diverged (seen
+  // only with the Laplacian baseline on noisy exact input): undone, and the
+  // level stops unconverged.
+  const double reach = kDivergedReach * std::max(1.0, pb.Q.rowwise().norm().maxCoeff());
   // Anderson acceleration of the outer fixed-point iteration X <- G(X)
   // (Walker & Ni 2011, type II, window kAndersonWindow): the normals the
   // V-spring is linearised about converge linearly; mixing the last few
@@ -232,6 +246,8 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
   std::vector<Eigen::VectorXd> aa_dG, aa_dF;
   Eigen::VectorXd aa_G, aa_F;
   bool aa_have = false;
+  double best_move = std::numeric_limits<double>::infinity();
+  int best_step = 0;
   for (int step = 1; step <= max_steps; ++step) {
     const Points X0 = m.V;
     N = vertex_normals(m);
@@ -361,6 +377,10 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
       }
     }
     out.iterations = step;
+    if (!m.V.allFinite() || m.V.rowwise().norm().maxCoeff() > reach) {
+      m.V = X0;
+      break;
+    }
     if (o.observer && !o.observer(level, iteration_offset + step, to_world(m, pb))) throw Cancelled();
     // Graduated non-convexity: the scale shrinks once the fit at the
     // current scale has (nearly) settled.
@@ -375,6 +395,13 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
     if (scale * dmax < tol && final_scale) {
       out.converged = true;
       break;
+    }
+    // A limit cycle (closest-point assignments flipping, noisy exact input)
+    // does not converge however long it runs: stop once the largest move has
+    // not improved for kStallSteps steps at the final robust scale.
+    if (final_scale) {
+      if (scale * dmax < best_move) { best_move = scale * dmax; best_step = step; }
+      else if (step - best_step >= kStallSteps) break;
     }
   }
   return out;
@@ -432,6 +459,31 @@ bool judge_conflicts(const QuadMesh& m, Problem& pb, SolveState& st, const FitOp
   return changed;
 }
 
+/// Whether the mesh folds somewhere: two quads sharing an edge whose normals
+/// (diagonal cross products) point more than 90 degrees apart. A fold is
+/// never a plausible organ; it precedes self-intersection.
+bool folded(const QuadMesh& m) {
+  const Eigen::Index nf = m.F.rows();
+  Points FN(nf, 3);
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Vector3d d0 = (m.V.row(m.F(f, 2)) - m.V.row(m.F(f, 0))).transpose();
+    const Eigen::Vector3d d1 = (m.V.row(m.F(f, 3)) - m.V.row(m.F(f, 1))).transpose();
+    const Eigen::Vector3d n = d0.cross(d1);
+    FN.row(f) = (n.norm() > 0 ? n.normalized() : n).transpose();
+  }
+  std::vector<std::pair<std::pair<int, int>, int>> edges;
+  edges.reserve(static_cast<size_t>(4 * nf));
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 4; ++k) {
+      const int a = m.F(f, k), b = m.F(f, (k + 1) % 4);
+      edges.push_back({{std::min(a, b), std::max(a, b)}, static_cast<int>(f)});
+    }
+  std::sort(edges.begin(), edges.end());
+  for (size_t i = 0; i + 1 < edges.size(); ++i)
+    if (edges[i].first == edges[i + 1].first && FN.row(edges[i].second).dot(FN.row(edges[i + 1].second)) < 0) return true;
+  return false;
+}
+
 /// Signed distance of every sample to the surface `m` along the surface
 /// normal at its closest point (canonical frame, mm; > 0 outside), and that
 /// normal.
@@ -478,37 +530,68 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
   st.gnc = o.robust ? kRobustStartFactor : 1.0;
   QuadMesh m;
   int iter_total = 0;
-  if (warm_world) {
-    m = {to_local(warm_world->V, pb), warm_world->F};
-    rep.warm_started = true;
-    detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
-  } else {
-    // Coarse-to-fine warm-up: fit the template at n / 2^k first and prolong
-    // by Catmull–Clark, whose connectivity at 2n is that of the n-template.
-    int coarse = o.resolution;
-    while (coarse % 2 == 0 && coarse > 2) coarse /= 2;
-    m = place_on_frame(quad_sphere(coarse), pb.local_frame);
-    detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
-    for (int r = coarse; r < o.resolution; r *= 2) {
-      LevelStats s = solve_level(m, pb, st, o, o.robust, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1, iter_total);
-      iter_total += s.iterations;
-      m = catmull_clark(m);  // keeps the old vertices first: the nearest-vertex hints stay valid
+  // The base level from the template (cold) or from the previous surface.
+  double stiffness = 1.0;  // raised where the contours would fold the surface
+  auto fit_base = [&](bool cold) {
+    if (!cold) {
+      m = {to_local(warm_world->V, pb), warm_world->F};
+      detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
+    } else {
+      // Coarse-to-fine warm-up: fit the template at n / 2^k first and prolong
+      // by Catmull–Clark, whose connectivity at 2n is that of the n-template.
+      int coarse = o.resolution;
+      while (coarse % 2 == 0 && coarse > 2) coarse /= 2;
+      m = place_on_frame(quad_sphere(coarse), pb.local_frame);
+      detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
+      for (int r = coarse; r < o.resolution; r *= 2) {
+        LevelStats w = solve_level(m, pb, st, o, o.robust, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1,
+                                   iter_total, stiffness);
+        iter_total += w.iterations;
+        m = catmull_clark(m);  // keeps the old vertices first: the nearest-vertex hints stay valid
+      }
     }
-  }
-  LevelStats s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, 0, iter_total);
-  iter_total += s.iterations;
+    LevelStats b = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, 0, iter_total, stiffness);
+    iter_total += b.iterations;
+    return b;
+  };
+  const auto stiffen = [&]() {
+    stiffness *= kFoldStiffening;
+    rep.warnings.push_back("the contours would fold the surface (a sharp bulge between nearby contours); the surface was "
+                           "stiffened " + fmt(stiffness) + "x there to keep it a plausible, self-intersection-free shape");
+  };
+  rep.warm_started = warm_world != nullptr;
+  LevelStats s = fit_base(warm_world == nullptr);
   for (int round = 0; o.robust && round < kJudgeRounds && judge_conflicts(m, pb, st, o); ++round) {
-    // Contradicted stretches were set aside: fit the base level again (a
-    // stretch the surface had followed may now show its own conflicts).
-    s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, 0, iter_total);
-    iter_total += s.iterations;
+    // Contradicted stretches were set aside: fit the base level again, from
+    // the template (pulling a surface back out of a bulge it had followed,
+    // along normals that point sideways there, could fold it), with the
+    // robust scale wide again. A stretch the surface had followed may now
+    // show conflicts of its own: another round.
+    st.gnc = kRobustStartFactor;
+    st.rho.setOnes();
+    s = fit_base(true);
+  }
+  for (int attempt = 0; attempt < kFoldRetries && folded(m); ++attempt) {
+    stiffen();
+    st.gnc = o.robust ? kRobustStartFactor : 1.0;
+    st.rho.setOnes();
+    s = fit_base(true);
   }
   rep.iterations_per_level.push_back(s.iterations);
   res.base_mesh = to_world(m, pb);
   for (int level = 1; level <= o.levels; ++level) {
-    m = catmull_clark(m);
-    s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, level, iter_total);
+    const QuadMesh coarser = m;
+    const SolveState before = st;
+    m = catmull_clark(coarser);
+    s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, level, iter_total, stiffness);
     iter_total += s.iterations;
+    for (int attempt = 0; attempt < kFoldRetries && folded(m); ++attempt) {
+      stiffen();
+      st = before;
+      m = catmull_clark(coarser);
+      s = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, level, iter_total, stiffness);
+      iter_total += s.iterations;
+    }
     rep.iterations_per_level.push_back(s.iterations);
   }
   rep.converged = s.converged;

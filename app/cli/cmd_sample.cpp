@@ -12,6 +12,7 @@
 // (default 5), plus a per-contour offset, of total sigma --noise. The session
 // records how it was made in a top-level "generated_by" object.
 #include "app/cli/commands.h"
+#include "app/cli/validators.h"
 
 #include "app/cli/truth.h"
 #include "core/session.h"
@@ -33,20 +34,6 @@ namespace trusmesh::cli {
 
 namespace {
 
-/// A CLI11 check: a finite length > 0 (mm). CLI11 names the option in the message.
-CLI::Validator positive_mm() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        try {
-          size_t used = 0;
-          const double v = std::stod(s, &used);
-          if (used == s.size() && v > 0 && std::isfinite(v)) return "";
-        } catch (const std::exception&) {
-        }
-        return "'" + s + "' is not a length > 0 (mm)";
-      },
-      "MM > 0");
-}
 
 }  // namespace
 

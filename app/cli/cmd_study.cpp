@@ -29,6 +29,7 @@
 // n/a otherwise). Cases run on a pool of std::thread workers (one per core by
 // default); progress goes to stderr.
 #include "app/cli/commands.h"
+#include "app/cli/validators.h"
 
 #include "app/cli/truth.h"
 #include "core/evaluate.h"
@@ -871,34 +872,6 @@ int run_study(StudyArgs& a) {
   return repeat ? run_repeatability(a, truths, x, threads) : run_convergence(a, truths, x, threads);
 }
 
-/// CLI11 checks: a finite length > 0 (mm); a sigma in [0, 100] mm. CLI11
-/// names the option in the message.
-CLI::Validator positive_mm() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        try {
-          size_t used = 0;
-          const double v = std::stod(s, &used);
-          if (used == s.size() && v > 0 && std::isfinite(v)) return "";
-        } catch (const std::exception&) {
-        }
-        return "'" + s + "' is not a length > 0 (mm)";
-      },
-      "MM > 0");
-}
-CLI::Validator sigma_mm() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        try {
-          size_t used = 0;
-          const double v = std::stod(s, &used);
-          if (used == s.size() && v >= 0 && v <= 100) return "";
-        } catch (const std::exception&) {
-        }
-        return "'" + s + "' is not a sigma from 0 to 100 (mm)";
-      },
-      "MM >= 0");
-}
 
 }  // namespace
 
