@@ -97,6 +97,53 @@ void nearest_vertices_brute(const Points& V, const Points& Q, std::vector<int>& 
 }
 
 
+namespace {
+
+/// assign() for one point q.
+void assign_point(const QuadMesh& m, const Topology& topo, const Points& Q, Eigen::Index q, Assignment& a) {
+  const Eigen::Vector3d p = Q.row(q).transpose();
+  int v = a.hint[static_cast<size_t>(q)];
+  double dv = (m.V.row(v).transpose() - p).squaredNorm();
+  for (int step = 0; step < 100000; ++step) {
+    int best = v;
+    for (int k = topo.adj.offsets[static_cast<size_t>(v)]; k < topo.adj.offsets[static_cast<size_t>(v) + 1]; ++k) {
+      const int u = topo.adj.neighbors[static_cast<size_t>(k)];
+      const double du = (m.V.row(u).transpose() - p).squaredNorm();
+      if (du < dv) { dv = du; best = u; }
+    }
+    if (best == v) break;
+    v = best;
+  }
+  a.hint[static_cast<size_t>(q)] = v;
+  int second = -1;
+  double d2 = std::numeric_limits<double>::infinity();
+  for (int k = topo.adj.offsets[static_cast<size_t>(v)]; k < topo.adj.offsets[static_cast<size_t>(v) + 1]; ++k) {
+    const int u = topo.adj.neighbors[static_cast<size_t>(k)];
+    const double du = (m.V.row(u).transpose() - p).squaredNorm();
+    if (du < d2) { d2 = du; second = u; }
+  }
+  double best_d = std::numeric_limits<double>::infinity();
+  int best_t = -1;
+  Eigen::Vector3d best_b(1, 0, 0);
+  for (int w : {v, second}) {
+    // The star of the nearest vertex holds the nearest surface point unless
+    // that point lies on the star's rim; only then look one step further.
+    if (w < 0 || (w == second && best_t >= 0 && !on_rim(best_t, best_b, v, topo))) continue;
+    for (int k = topo.vt_offsets[static_cast<size_t>(w)]; k < topo.vt_offsets[static_cast<size_t>(w) + 1]; ++k) {
+      const int t = topo.vt[static_cast<size_t>(k)];
+      const Eigen::Vector3d A = m.V.row(topo.T(t, 0)).transpose(), B = m.V.row(topo.T(t, 1)).transpose(),
+                            C = m.V.row(topo.T(t, 2)).transpose();
+      const Eigen::Vector3d b = closest_barycentric(p, A, B, C);
+      const double d = (b(0) * A + b(1) * B + b(2) * C - p).squaredNorm();
+      if (d < best_d) { best_d = d; best_t = t; best_b = b; }
+    }
+  }
+  a.tri[static_cast<size_t>(q)] = best_t;
+  a.bary[static_cast<size_t>(q)] = best_b;
+}
+
+}  // namespace
+
 /// Local search: walk from the hint to the nearest vertex (greedy descent on
 /// the edge graph), then test the triangles around it and around its nearest
 /// neighbour.
@@ -104,46 +151,24 @@ void assign(const QuadMesh& m, const Topology& topo, const Points& Q, Assignment
   const Eigen::Index np = Q.rows();
   a.tri.resize(static_cast<size_t>(np));
   a.bary.resize(static_cast<size_t>(np));
+  for (Eigen::Index q = 0; q < np; ++q) assign_point(m, topo, Q, q, a);
+}
+
+void reassign(const QuadMesh& m, const Topology& topo, const Points& Q, Assignment& a) {
+  const Eigen::Index np = Q.rows();
+  if (a.tri.size() != static_cast<size_t>(np)) return assign(m, topo, Q, a);
   for (Eigen::Index q = 0; q < np; ++q) {
-    const Eigen::Vector3d p = Q.row(q).transpose();
-    int v = a.hint[static_cast<size_t>(q)];
-    double dv = (m.V.row(v).transpose() - p).squaredNorm();
-    for (int step = 0; step < 100000; ++step) {
-      int best = v;
-      for (int k = topo.adj.offsets[static_cast<size_t>(v)]; k < topo.adj.offsets[static_cast<size_t>(v) + 1]; ++k) {
-        const int u = topo.adj.neighbors[static_cast<size_t>(k)];
-        const double du = (m.V.row(u).transpose() - p).squaredNorm();
-        if (du < dv) { dv = du; best = u; }
-      }
-      if (best == v) break;
-      v = best;
-    }
-    a.hint[static_cast<size_t>(q)] = v;
-    int second = -1;
-    double d2 = std::numeric_limits<double>::infinity();
-    for (int k = topo.adj.offsets[static_cast<size_t>(v)]; k < topo.adj.offsets[static_cast<size_t>(v) + 1]; ++k) {
-      const int u = topo.adj.neighbors[static_cast<size_t>(k)];
-      const double du = (m.V.row(u).transpose() - p).squaredNorm();
-      if (du < d2) { d2 = du; second = u; }
-    }
-    double best_d = std::numeric_limits<double>::infinity();
-    int best_t = -1;
-    Eigen::Vector3d best_b(1, 0, 0);
-    for (int w : {v, second}) {
-      // The star of the nearest vertex holds the nearest surface point unless
-      // that point lies on the star's rim; only then look one step further.
-      if (w < 0 || (w == second && best_t >= 0 && !on_rim(best_t, best_b, v, topo))) continue;
-      for (int k = topo.vt_offsets[static_cast<size_t>(w)]; k < topo.vt_offsets[static_cast<size_t>(w) + 1]; ++k) {
-        const int t = topo.vt[static_cast<size_t>(k)];
-        const Eigen::Vector3d A = m.V.row(topo.T(t, 0)).transpose(), B = m.V.row(topo.T(t, 1)).transpose(),
-                              C = m.V.row(topo.T(t, 2)).transpose();
-        const Eigen::Vector3d b = closest_barycentric(p, A, B, C);
-        const double d = (b(0) * A + b(1) * B + b(2) * C - p).squaredNorm();
-        if (d < best_d) { best_d = d; best_t = t; best_b = b; }
+    const int t = a.tri[static_cast<size_t>(q)];
+    if (t >= 0 && t < topo.T.rows()) {
+      const Eigen::Vector3d A = m.V.row(topo.T(t, 0)).transpose(), B = m.V.row(topo.T(t, 1)).transpose(),
+                            C = m.V.row(topo.T(t, 2)).transpose();
+      const Eigen::Vector3d b = closest_barycentric(Q.row(q).transpose(), A, B, C);
+      if (b.minCoeff() > 1e-9) {  // strictly inside: still its triangle
+        a.bary[static_cast<size_t>(q)] = b;
+        continue;
       }
     }
-    a.tri[static_cast<size_t>(q)] = best_t;
-    a.bary[static_cast<size_t>(q)] = best_b;
+    assign_point(m, topo, Q, q, a);
   }
 }
 

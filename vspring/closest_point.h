@@ -49,6 +49,12 @@ void nearest_vertices_brute(const Points& V, const Points& Q, std::vector<int>& 
 /// its nearest neighbour. Needs a.hint (one per point).
 void assign(const QuadMesh& m, const Topology& topo, const Points& Q, Assignment& a);
 
+/// assign() for small moves: a point whose closest point on its current
+/// triangle lies strictly inside it keeps that triangle (its barycentric
+/// weights are updated); only the others are searched again. Between two
+/// solver steps that moved the surface little, almost every point stays.
+void reassign(const QuadMesh& m, const Topology& topo, const Points& Q, Assignment& a);
+
 /// Mean length of the mesh's edges.
 double mean_edge_length(const QuadMesh& m, const Adjacency& adj);
 

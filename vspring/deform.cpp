@@ -170,6 +170,9 @@ struct SolveState {
 constexpr double kMembranePerAlpha = 10.0;
 /// At most this many conflicts are judged (each costs a base-level fit).
 constexpr int kMaxJudgedConflicts = 6;
+/// Steps that moved no vertex by more than this many mean edge lengths
+/// re-assign the samples locally (closest_point.h reassign).
+constexpr double kLocalReassignEdges = 0.05;
 /// Steps without a smaller largest move after which a level stops
 /// unconverged.
 constexpr int kStallSteps = 15;
@@ -391,7 +394,9 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
       aa_have = false;
     }
     detail::retriangulate(m, topo);
-    detail::assign(m, topo, pb.Q, st.asg);
+    // After a small step almost every sample keeps its triangle.
+    if (scale * dmax < kLocalReassignEdges * edge) detail::reassign(m, topo, pb.Q, st.asg);
+    else detail::assign(m, topo, pb.Q, st.asg);
     if (scale * dmax < tol && final_scale) {
       out.converged = true;
       break;
@@ -492,7 +497,7 @@ void sample_residuals(const QuadMesh& m, const Problem& pb, detail::Assignment& 
   detail::Topology topo;
   topo.adj = vertex_neighbors(m.F, static_cast<int>(m.V.rows()));
   detail::retriangulate(m, topo);
-  detail::assign(m, topo, pb.Q, asg);
+  detail::reassign(m, topo, pb.Q, asg);  // the caller's assignment is that of the last step
   const Points N = vertex_normals(m);
   signed_dist.resize(pb.Q.rows());
   dist.resize(pb.Q.rows());
