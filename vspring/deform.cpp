@@ -532,7 +532,9 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
   // Graduated non-convexity: the robust scale starts wide (every point
   // counts) and halves each step, so the first steps find the consensus
   // and the later ones let what contradicts it drop out.
-  st.gnc = o.robust ? kRobustStartFactor : 1.0;
+  // A warm start begins near the answer: its residuals already tell the
+  // outliers, so it starts at the final scale.
+  st.gnc = o.robust && !warm_world ? kRobustStartFactor : 1.0;
   QuadMesh m;
   int iter_total = 0;
   // The base level from the template (cold) or from the previous surface.
@@ -578,7 +580,9 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
   }
   for (int attempt = 0; attempt < kFoldRetries && folded(m); ++attempt) {
     stiffen();
-    st.gnc = o.robust ? kRobustStartFactor : 1.0;
+    // A warm start begins near the answer: its residuals already tell the
+  // outliers, so it starts at the final scale.
+  st.gnc = o.robust && !warm_world ? kRobustStartFactor : 1.0;
     st.rho.setOnes();
     s = fit_base(true);
   }

@@ -3,6 +3,7 @@
 #include "app/studio/fit_settings.h"
 #include "core/guidance.h"
 #include "vspring/errors.h"
+#include "vspring/subdivision.h"
 
 #include <QtConcurrent/QtConcurrent>
 
@@ -143,8 +144,22 @@ void FitWorker::request(const Session& session) {
         return;
       }
       if (job->warm_preview) {
+        // The preview: the warm-started base level only (384 quads at the
+        // default resolution, a few ms), refined by Catmull–Clark without
+        // re-fitting; the cold fit that follows replaces it.
         const auto t0 = Clock::now();
-        vspring::FitResult r = solver->fit(job->input);
+        vspring::FitOptions base = options;
+        base.levels = 0;
+        solver->set_options(base);
+        vspring::FitResult r;
+        try {
+          r = solver->fit(job->input);
+        } catch (...) {
+          solver->set_options(options);
+          throw;
+        }
+        solver->set_options(options);
+        for (int level = 0; level < options.levels; ++level) r.mesh = vspring::catmull_clark(r.mesh);
         auto o = outcome(FitOutcome::Kind::Preview);
         finish(*o, std::move(r), t0);
         if (stale()) return;

@@ -4,8 +4,10 @@
 // FitOptions observer). For each input it delivers up to two results:
 //
 //   1. a preview: vspring::Solver warm-started from the previous surface
-//      (only when there is one at the same resolution), fast, but with few
-//      contours it can differ from a cold fit by several % (docs/method.md);
+//      (only when there is one at the same resolution), at the base level
+//      only and then refined by Catmull–Clark without a re-fit: a few ms,
+//      but with few contours it can differ from a cold fit by several %
+//      (docs/method.md);
 //   2. the final result: vspring::fit_contours from scratch, with the
 //      session's "fit" options exactly as `trusmesh fit SESSION` reads them,
 //      so that its numbers equal the command line's on the saved session.
