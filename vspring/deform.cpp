@@ -415,6 +415,28 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
 void sample_residuals(const QuadMesh& m, const Problem& pb, detail::Assignment& asg, Eigen::VectorXd& signed_dist,
                       Eigen::VectorXd& dist, Points& normals);
 
+/// The coarsest template resolution of the warm-up: n / 2^k, at least 2.
+int template_resolution(const FitOptions& o) {
+  int coarse = o.resolution;
+  while (coarse % 2 == 0 && coarse > 2) coarse /= 2;
+  return coarse;
+}
+
+/// The template at the warm-up's coarsest resolution, placed on the samples
+/// that count (data weight and set-aside weight > 0; all if fewer than 3).
+QuadMesh cold_template(const Problem& pb, const FitOptions& o) {
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index q = 0; q < pb.Q.rows(); ++q)
+    if (pb.data_weight(q) > 0 && pb.set_aside(q) >= 1) kept.push_back(q);
+  EllipsoidFrame frame = pb.local_frame;  // all samples count: the frame of make_problem
+  if (kept.size() >= 3 && kept.size() < static_cast<size_t>(pb.Q.rows())) {
+    Points K(static_cast<Eigen::Index>(kept.size()), 3);
+    for (size_t k = 0; k < kept.size(); ++k) K.row(static_cast<Eigen::Index>(k)) = pb.Q.row(kept[k]);
+    frame = initial_frame(K);
+  }
+  return place_on_frame(quad_sphere(template_resolution(o)), frame);
+}
+
 /// Where two contours cross and contradict each other by more than their
 /// uncertainties allow, the fitted surface may have sided with the wrong
 /// one (a smooth bulge costs the V-spring little). Let the neighbours
@@ -441,8 +463,18 @@ bool judge_conflicts(const QuadMesh& m, Problem& pb, SolveState& st, const FitOp
     Problem without = pb;
     for (size_t c : {a, b})
       for (int q = pb.samples.offsets[c]; q < pb.samples.offsets[c + 1]; ++q) without.data_weight(q) = 0;
-    QuadMesh mj = m;
+    // From a template placed on what the others drew: started from the
+    // current surface, the judging fit would keep a bulge the surface had
+    // followed (nothing there pulls it back) and judge nothing.
     SolveState sj = st;
+    sj.gnc = kRobustStartFactor;
+    sj.rho.setOnes();
+    QuadMesh mj = cold_template(without, o);
+    detail::nearest_vertices_brute(mj.V, pb.Q, sj.asg.hint);
+    for (int r = template_resolution(o); r < o.resolution; r *= 2) {
+      solve_level(mj, without, sj, o, true, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1, 1);
+      mj = catmull_clark(mj);
+    }
     solve_level(mj, without, sj, o, true, 10 * o.tolerance_mm, kJudgeSteps, 0, 1);
     Eigen::VectorXd rj, dj;
     Points nj;
@@ -546,11 +578,9 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
     } else {
       // Coarse-to-fine warm-up: fit the template at n / 2^k first and prolong
       // by Catmull–Clark, whose connectivity at 2n is that of the n-template.
-      int coarse = o.resolution;
-      while (coarse % 2 == 0 && coarse > 2) coarse /= 2;
-      m = place_on_frame(quad_sphere(coarse), pb.local_frame);
+      m = cold_template(pb, o);
       detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
-      for (int r = coarse; r < o.resolution; r *= 2) {
+      for (int r = template_resolution(o); r < o.resolution; r *= 2) {
         LevelStats w = solve_level(m, pb, st, o, o.robust, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1,
                                    iter_total, stiffness);
         iter_total += w.iterations;
@@ -576,6 +606,9 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
     // show conflicts of its own: another round.
     st.gnc = kRobustStartFactor;
     st.rho.setOnes();
+    // ... from a template placed on what is kept (cold_template): where
+    // nothing else is drawn the surface stays near its start, and a start
+    // sized to include the set-aside stretch would keep its bulge.
     s = fit_base(true);
   }
   for (int attempt = 0; attempt < kFoldRetries && folded(m); ++attempt) {
