@@ -174,9 +174,9 @@ TEST(Fit, DisplacedContourIsOutvotedByTheContoursCrossingIt) {
   EXPECT_TRUE(warned);
 }
 
-TEST(Fit, ZeroUncertaintyInterpolatesAndLargerSmooths) {
-  // sigma = 0 reproduces exact interpolation; a larger sigma lets the
-  // surface average contours that disagree by less than their noise.
+TEST(Fit, ZeroUncertaintyInterpolatesAndAContoursOwnSigmaWins) {
+  // sigma = 0 reproduces exact interpolation; a contour's own sigma wins
+  // over the option; a bad one is a typed error naming the contour's id.
   const std::vector<Contour> cs = three_circles(Eigen::Vector3d::Zero(), 20);
   FitOptions exact;
   exact.uncertainty_mm = 0;

@@ -15,7 +15,6 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <sstream>
