@@ -12,6 +12,7 @@ add_executable(trusmesh
   cli/cmd_eval.cpp
   cli/cmd_study.cpp
   cli/cmd_info.cpp
+  cli/cmd_prior.cpp
   cli/truth.cpp
   cli/validators.cpp
 )
@@ -19,6 +20,8 @@ target_include_directories(trusmesh PRIVATE ${CLI11_INCLUDE_DIR})
 target_compile_definitions(trusmesh PRIVATE TRUSMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(trusmesh PRIVATE trusmesh_io trusmesh_core vspring nlohmann_json::nlohmann_json)
 
+# The studio's Qt-free models (app/studio/model/), built with or without the studio.
+add_subdirectory(studio/model)
 # The studio (Qt5 + VTK's Qt module), app/studio/; -DTRUSMESH_BUILD_STUDIO=OFF skips it.
 if(TRUSMESH_BUILD_STUDIO)
   add_subdirectory(studio)

@@ -1,9 +1,11 @@
 find_package(benchmark REQUIRED)
 add_executable(fit_bench fit_bench.cpp)
-target_link_libraries(fit_bench PRIVATE trusmesh_core vspring benchmark::benchmark)
+target_link_libraries(fit_bench PRIVATE trusmesh_io trusmesh_core vspring benchmark::benchmark)
 add_executable(warm_vs_cold warm_vs_cold.cpp)
 target_link_libraries(warm_vs_cold PRIVATE trusmesh_core vspring)
 if(TARGET trusmesh_reslice)
   add_executable(reslice_bench reslice_bench.cpp)
   target_link_libraries(reslice_bench PRIVATE trusmesh_reslice benchmark::benchmark)
 endif()
+add_executable(robustness_study robustness_study.cpp)  # issue 10: docs/validation.md, "How the defaults were chosen", "Conflicts"
+target_link_libraries(robustness_study PRIVATE trusmesh_io trusmesh_core vspring)

@@ -6,6 +6,7 @@
 // Input: partial contours (scheme 3) cut from the prostate-like shape.
 #include "core/session.h"
 #include "core/shapes.h"
+#include "io/shape_model_io.h"
 #include "vspring/deform.h"
 
 #include <benchmark/benchmark.h>
@@ -103,6 +104,20 @@ void BM_Fit30Partial(benchmark::State& state) {
   state.counters["converged"] = r.report.converged;
 }
 BENCHMARK(BM_Fit30Partial)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Issue 11: the anatomical prior (the shipped model) costs at most 1.5x a
+// fit without it. 10 and 30 partial contours at the default 1,536 quads,
+// prior off (arg 1 = 0) and on (1).
+void BM_FitPrior(benchmark::State& state) {
+  const auto cs = partial_n(static_cast<int>(state.range(0)), 1);
+  vspring::FitOptions o;
+  if (state.range(1)) o.prior = trusmesh::io::shipped_prior();
+  vspring::FitResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  report(state, r, cs);
+  state.counters["prior"] = r.report.prior_used;
+}
+BENCHMARK(BM_FitPrior)->Args({10, 0})->Args({10, 1})->Args({30, 0})->Args({30, 1})->Unit(benchmark::kMillisecond);
 
 // A dense session: 15 closed contours on oblique planes drawn with a point
 // every 0.1 mm (about 12,000 points, like a session drawn by dragging),

@@ -8,10 +8,20 @@ add_library(trusmesh_core
   mesh_check.cpp
   surface_distance.cpp
   shapes.cpp
+  mesh_slicer.cpp
+  shape_training.cpp
   # validation study: scores, the RBF baseline's solve, study tables
   evaluate.cpp
   rbf_surface.cpp
   study.cpp
+  study_runner.cpp
+  # the TRUS phantom: its parts, then the whole
+  phantom_options.cpp
+  phantom_shape.cpp
+  phantom_scene.cpp
+  phantom_image.cpp
+  phantom_session.cpp
+  phantom_metadata.cpp
   phantom.cpp
   # the studio's Qt-free models (plane, 2D camera, tools, contour list)
   slice_plane.cpp
@@ -20,6 +30,7 @@ add_library(trusmesh_core
   window_level.cpp
   drawing_tool.cpp
   navigation_tool.cpp
+  studio_tool.cpp
   contour_list.cpp
 )
 target_include_directories(trusmesh_core PUBLIC ${PROJECT_SOURCE_DIR})

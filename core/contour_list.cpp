@@ -95,26 +95,4 @@ SlicePlane plane_for_contour(const Contour& c, const SlicePlane& current) {
   return sp;
 }
 
-void SessionHistory::push(const Session& before) {
-  undo_.push_back(before);
-  while (undo_.size() > capacity_) undo_.pop_front();
-  redo_.clear();
-}
-
-Session SessionHistory::undo(const Session& current) {
-  if (undo_.empty()) throw std::logic_error("SessionHistory::undo: nothing to undo");
-  Session s = std::move(undo_.back());
-  undo_.pop_back();
-  redo_.push_back(current);
-  return s;
-}
-
-Session SessionHistory::redo(const Session& current) {
-  if (redo_.empty()) throw std::logic_error("SessionHistory::redo: nothing to redo");
-  Session s = std::move(redo_.back());
-  redo_.pop_back();
-  undo_.push_back(current);
-  return s;
-}
-
 }  // namespace trusmesh

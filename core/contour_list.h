@@ -1,8 +1,8 @@
 // core/contour_list.h — what the studio's contour list and views need to
 // know about the session's contours, as plain functions: rows for the list,
 // which contours lie on the current plane, where the others cross it, the
-// plane to move to when one is selected, and a capped undo history of
-// session snapshots. No Qt, no VTK.
+// plane to move to when one is selected. No Qt, no VTK. (The undo history
+// of session snapshots is core/history.h.)
 #pragma once
 
 #include "core/session.h"
@@ -10,7 +10,6 @@
 
 #include <Eigen/Core>
 #include <cstddef>
-#include <deque>
 #include <set>
 #include <string>
 #include <vector>
@@ -53,29 +52,5 @@ std::vector<Eigen::Vector2d> plane_crossings(const Contour& c, const SlicePlane&
 /// bounding box projected onto it, with e1 as close to `current.e1()` as the
 /// plane allows (so selecting a contour turns the view as little as possible).
 SlicePlane plane_for_contour(const Contour& c, const SlicePlane& current);
-
-/// A capped undo history of session snapshots (3D Slicer's segmentation
-/// history): push() the state before every change; undo() / redo() walk it;
-/// a new push() drops the redo states.
-class SessionHistory {
- public:
-  explicit SessionHistory(std::size_t capacity = 50) : capacity_(capacity) {}
-  /// Records `before`, the state the session had before a change.
-  void push(const Session& before);
-  bool can_undo() const { return !undo_.empty(); }
-  bool can_redo() const { return !redo_.empty(); }
-  /// Returns the previous state; `current` goes to the redo list. Needs can_undo().
-  Session undo(const Session& current);
-  /// Returns the next state; `current` goes back to the undo list. Needs can_redo().
-  Session redo(const Session& current);
-  void clear() {
-    undo_.clear();
-    redo_.clear();
-  }
-
- private:
-  std::size_t capacity_;
-  std::deque<Session> undo_, redo_;
-};
 
 }  // namespace trusmesh

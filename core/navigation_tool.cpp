@@ -4,10 +4,6 @@
 
 namespace trusmesh {
 
-StudioTool tool_for_button(StudioTool mode, MouseButton button) {
-  return button == MouseButton::Left ? mode : StudioTool::Navigate;
-}
-
 void NavigationTool::push(MouseButton button, KeyModifiers mods, const Eigen::Vector2d& screen) {
   press_ = last_ = screen;
   switch (button) {

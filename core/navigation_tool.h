@@ -12,27 +12,11 @@
 
 #include "core/slice_plane.h"
 #include "core/slice_view.h"
+#include "core/studio_tool.h"  // MouseButton, KeyModifiers, StudioTool
 
 #include <Eigen/Core>
 
 namespace trusmesh {
-
-enum class MouseButton { Left, Middle, Right };
-
-/// The studio's interaction modes (explicit: contrast or drawing never
-/// change by accident when the user means to move the slice).
-enum class StudioTool { Navigate, Draw, WindowLevel };
-
-/// The one place that maps the current mode and a mouse button to the tool
-/// that handles the gesture: the mode's tool takes the left button;
-/// navigation takes everything else (the fallback), so zoom and pan work in
-/// every mode.
-StudioTool tool_for_button(StudioTool mode, MouseButton button);
-
-struct KeyModifiers {
-  bool shift = false;
-  bool ctrl = false;
-};
 
 /// What a navigation gesture changes.
 enum class NavigationGesture { None, Tilt, Slide, Rotate, Zoom, Pan };

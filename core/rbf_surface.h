@@ -9,7 +9,7 @@
 #pragma once
 
 #include "core/session.h"
-#include "core/voxelize.h"
+#include "core/voxel_grid.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -11,6 +11,13 @@
 #include <tuple>
 
 namespace trusmesh::study {
+
+std::string gnum(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 namespace {
 
 std::string num(double v, int digits = 3) {
@@ -48,12 +55,6 @@ int rank_in(const std::vector<std::string>& order, const std::string& m) {
   return it == order.end() ? 100 : static_cast<int>(it - order.begin());
 }
 int method_rank(const std::string& m) { return rank_in(kMethodOrder, m); }
-
-std::string gnum(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 std::string level_of(const Row& r) { return r.noise_level.empty() ? gnum(r.noise_mm) : r.noise_level; }
 

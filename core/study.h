@@ -1,8 +1,8 @@
 // core/study.h — the rows of a validation study (`trusmesh study`) and the
 // files made from them: CSV, a Markdown summary (mean ± sd over seeds), the
 // data and gnuplot script of the convergence plot, and the repeatability
-// tables in the spirit of the seed paper's Table 1. Pure formatting: running
-// the cases is the command's job (app/cli/cmd_study.cpp).
+// tables in the spirit of the seed paper's Table 1. Pure formatting: planning
+// and running the cases is core/study_runner.h.
 #pragma once
 
 #include "core/session.h"
@@ -17,6 +17,10 @@
 namespace trusmesh::study {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// v as printf %g prints it ("0.5", "1e-05"): how the study's files and
+/// command lines write sigmas.
+std::string gnum(double v);
 
 /// Exactly options.count contours cut from `truth` (core/shapes.h
 /// sample_contours): schemes 1 and 2 give one contour per plane; for scheme 3

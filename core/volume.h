@@ -3,7 +3,7 @@
 // it): world = origin + direction * diag(spacing) * index, as in ITK (LPS, mm).
 #pragma once
 
-#include "core/voxelize.h"
+#include "core/voxel_grid.h"
 
 #include <Eigen/Core>
 #include <Eigen/LU>  // inverse() in world_to_index

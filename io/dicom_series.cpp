@@ -6,6 +6,8 @@
 // Volume's float samples: memory is the float volume plus one slice.
 #include "io/dicom_series.h"
 
+#include "io/image_header_check.h"
+
 #include <gdcmDirectory.h>
 #include <gdcmScanner.h>
 #include <gdcmTag.h>
@@ -171,20 +173,6 @@ void to_float(const char* raw, float* out, size_t voxels, int n_comp) {
   }
 }
 
-std::optional<PixelType> pixel_type_of(itk::IOComponentEnum c) {
-  using C = itk::IOComponentEnum;
-  switch (c) {
-    case C::UCHAR: return PixelType::UInt8;
-    case C::CHAR: return PixelType::Int8;
-    case C::USHORT: return PixelType::UInt16;
-    case C::SHORT: return PixelType::Int16;
-    case C::UINT: return PixelType::UInt32;
-    case C::INT: return PixelType::Int32;
-    case C::FLOAT: return PixelType::Float32;
-    case C::DOUBLE: return PixelType::Float64;
-    default: return std::nullopt;
-  }
-}
 
 void convert(PixelType t, const char* raw, float* out, size_t voxels, int n_comp) {
   switch (t) {
@@ -231,7 +219,7 @@ double physical_memory_bytes() {
 void read_pixels(const std::string& dir, const std::string& file, itk::GDCMImageIO* io, size_t voxels, int n_comp,
                  float* out, PixelType* type_out) {
   const itk::IOComponentEnum ctype = io->GetComponentType();
-  const std::optional<PixelType> type = pixel_type_of(ctype);
+  const std::optional<PixelType> type = image::pixel_type_of(ctype);
   if (!type)
     throw FileError(dir, "unsupported pixel type " + std::string(itk::ImageIOBase::GetComponentTypeAsString(ctype)) +
                              " in " + name_of(file));

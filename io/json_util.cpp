@@ -1,6 +1,8 @@
 // io/json_util.cpp — see io/json_util.h.
 #include "io/json_util.h"
 
+#include "core/text.h"
+
 #include <algorithm>
 #include <cctype>
 #include <string>
@@ -52,8 +54,7 @@ class ErrorLocator : public nlohmann::json_sax<json> {
   bool parse_error(std::size_t position, const std::string&, const json::exception& e) override {
     const std::string where = path();
     const std::string word = word_at(position == 0 ? 0 : position - 1);
-    std::string lower = word;
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string lower = to_lower(word);
     const bool non_finite = e.id == 406 || lower == "nan" || lower == "-nan" || lower == "infinity" ||
                             lower == "-infinity" || lower == "inf" || lower == "-inf";
     if (non_finite) {

@@ -12,6 +12,7 @@
 // for it).
 #include "io/markups_json.h"
 
+#include "core/text.h"
 #include "io/json_util.h"
 #include "io/session_json.h"
 
@@ -39,19 +40,11 @@ constexpr const char* kSchema =
     "markups-schema-v1.0.3.json#";
 constexpr int kSchemaMajor = 1;
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 /// Parses "...markups-schema-vMAJOR.MINOR.PATCH.json#" (case-insensitive, any
 /// number of trailing '#'); false if `schema` is not such an identifier.
 bool schema_version(const std::string& schema, long& major, std::string& version) {
-  const std::string s = lower(schema);
+  const std::string s = to_lower(schema);
   const std::string key = "markups-schema-v";
   const size_t at = s.rfind(key);
   if (at == std::string::npos) return false;
@@ -77,17 +70,15 @@ bool schema_version(const std::string& schema, long& major, std::string& version
   return true;
 }
 
-/// LPS <-> RAS (the same flip both ways).
-Eigen::Vector3d flip(const Eigen::Vector3d& p, Space space) {
-  return space == Space::RAS ? Eigen::Vector3d(-p.x(), -p.y(), p.z()) : p;
-}
+/// LPS <-> RAS (the same flip both ways; io/space.h).
+Eigen::Vector3d flip(const Eigen::Vector3d& p, Space space) { return in_space(p, space); }
 
 Space read_space(const Reader& r, const json& m, const std::string& path) {
   if (!m.contains("coordinateSystem")) return Space::LPS;  // Slicer's default for files
   const json& v = m.at("coordinateSystem");
   const std::string p = path + ".coordinateSystem";
   if (!v.is_string()) r.fail(p, "expected \"LPS\" or \"RAS\", " + got(v));
-  const std::string s = lower(v.get<std::string>());
+  const std::string s = to_lower(v.get<std::string>());
   if (s == "lps") return Space::LPS;
   if (s == "ras") return Space::RAS;
   r.fail(p, "expected \"LPS\" or \"RAS\", " + got(v));
@@ -277,7 +268,7 @@ json markups_json(const Session& s, Space space) {
 
 }  // namespace
 
-bool is_markups_path(const std::string& path) { return ends_with(lower(path), ".mrk.json"); }
+bool is_markups_path(const std::string& path) { return ends_with_lower(path, ".mrk.json"); }
 
 bool looks_like_markups(const std::string& text) {
   try {

@@ -1,6 +1,8 @@
 #include "io/session_json.h"
 
+#include "core/text.h"
 #include "io/json_util.h"
+#include "io/shape_model_io.h"
 
 #include <nlohmann/json.hpp>
 #include <openssl/evp.h>
@@ -35,7 +37,7 @@ const std::set<std::string> kContourKeys = {"id", "closed", "uncertainty_mm", "p
 const std::set<std::string> kFitKeys = {"resolution",        "levels",         "normal_spring",  "tangential_spring",
                                         "external_spring",   "sample_spacing_mm", "tolerance_mm", "max_iterations",
                                         "robust",            "robust_scale_mm",
-                                        "consensus_window_mm"};
+                                        "consensus_window_mm", "prior",           "prior_weight"};
 
 // ---------------------------------------------------------------- reading
 
@@ -53,6 +55,20 @@ void read_fit(const Reader& r, const json& fit, vspring::FitOptions& o) {
   if (auto v = get("robust")) o.robust = r.boolean(*v, path("robust"));
   if (auto v = get("robust_scale_mm")) o.robust_scale_mm = r.number_at_least(*v, path("robust_scale_mm"), 0, true);
   if (auto v = get("consensus_window_mm")) o.consensus_window_mm = r.number_at_least(*v, path("consensus_window_mm"), 0, true);
+  // The anatomical prior: "shipped" (the model built in) or "none" (absent:
+  // none). A model file is a command-line choice (trusmesh fit --prior FILE).
+  if (auto v = get("prior")) {
+    const std::string name = r.string(*v, path("prior"));
+    if (name == "shipped") {
+      o.prior = shipped_prior();
+      if (!o.prior) r.fail(path("prior"), "\"shipped\": this build of trusmesh has no shipped shape model");
+    } else if (name == "none") {
+      o.prior = nullptr;
+    } else {
+      r.fail(path("prior"), "expected \"shipped\" or \"none\", got \"" + name + "\"");
+    }
+  }
+  if (auto v = get("prior_weight")) o.prior_weight = r.number_at_least(*v, path("prior_weight"), 0, false);
 }
 
 Contour read_contour(const Reader& r, const json& c, const std::string& path) {
@@ -161,6 +177,14 @@ json fit_json(const vspring::FitOptions& o) {
   f["robust"] = o.robust;
   f["robust_scale_mm"] = o.robust_scale_mm;
   f["consensus_window_mm"] = o.consensus_window_mm;
+  // Only when not the default, so that an older session re-saves unchanged.
+  if (o.prior) {
+    if (o.prior != shipped_prior())
+      throw std::invalid_argument("cannot save the session: its shape prior is not the shipped model (a model file is a "
+                                  "command-line choice, not a session setting)");
+    f["prior"] = "shipped";
+  }
+  if (o.prior_weight != vspring::FitOptions{}.prior_weight) f["prior_weight"] = o.prior_weight;
   return f;
 }
 
@@ -253,7 +277,7 @@ Session parse_session(const std::string& json_text, const std::string& source_na
     if (ref.path.empty()) r.fail("image.path", "empty");
     if (img.contains("sha256")) {
       ref.sha256 = r.string(img.at("sha256"), "image.sha256");
-      std::transform(ref.sha256.begin(), ref.sha256.end(), ref.sha256.begin(), [](unsigned char c) { return std::tolower(c); });
+      ref.sha256 = to_lower(ref.sha256);
       const bool hex = std::all_of(ref.sha256.begin(), ref.sha256.end(), [](unsigned char c) { return std::isxdigit(c); });
       if (!ref.sha256.empty() && (ref.sha256.size() != 64 || !hex))
         r.fail("image.sha256", "expected 64 hexadecimal digits, " + got(img.at("sha256")));

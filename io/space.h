@@ -2,6 +2,8 @@
 // trusmesh's world is LPS mm throughout; files from 3D Slicer may be RAS.
 #pragma once
 
+#include "core/world_frame.h"
+
 namespace trusmesh::io {
 
 /// A patient coordinate system of a file (world axes; millimetres).
@@ -12,5 +14,15 @@ enum class Space {
 
 /// "LPS" or "RAS".
 inline const char* space_name(Space space) { return space == Space::RAS ? "RAS" : "LPS"; }
+
+/// A point from world LPS to `space` or back (the same flip both ways; LPS: as is).
+inline Eigen::Vector3d in_space(const Eigen::Vector3d& p, Space space) {
+  return space == Space::RAS ? flip_lps_ras(p) : p;
+}
+
+/// The same for every row of a #V by 3 point matrix, in place.
+inline void to_space(vspring::Points& V, Space space) {
+  if (space == Space::RAS) flip_lps_ras(V);
+}
 
 }  // namespace trusmesh::io

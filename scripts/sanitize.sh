@@ -9,6 +9,15 @@
 # GCC, not Clang: Debian's ITK 5.2 headers were generated for GCC only
 # (itk_compiler_detection.h: "#error Unsupported compiler" under Clang); the
 # runtimes (libasan8, libubsan1) come with g++.
+# Left out of the sanitized run (SANITIZE_EXCLUDE, a ctest -E regex; "" runs
+# everything): the few tests that under ASan take 30-350 s each only to
+# repeat, many times over, code that shorter tests already run under ASan —
+# the real-gland accuracy study (the same fit as FitAccuracy's other cases,
+# on 16 glands), the noise and repeatability studies (the study loop of the
+# other StudyCli tests, 100+ fits), and three phantom image statistics (the
+# phantom generator of the other Phantom tests). They still run, unsanitized,
+# in the normal suite. Saves about 10 of the run's ~23 CPU-minutes
+# (build-asan/Testing/Temporary/CTestCostData.txt; docs/formats.md, "Time").
 #   ASAN_BUILD_DIR=...  another build folder   JOBS=N  parallel jobs (default: cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,6 +48,9 @@ CC=gcc CXX=g++ cmake -S . -B "$BUILD_DIR" -DTRUSMESH_SANITIZE=ON \
 cmake --build "$BUILD_DIR" -j "$JOBS"
 built=$(date +%s)
 status=0
-(cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" -LE gui) || status=$?
+EXCLUDE=${SANITIZE_EXCLUDE-'^(FitAccuracy\.RealProstateGlandsFromMSD|StudyCli\.NoiseStudyHasARowPerNoiseKindSigmaAndFit|StudyCli\.RepeatabilityComparesEveryOrderedPairOfUsers|Phantom\.(BoundaryHasContrastWhereVisibleAndNoneWhereFaded|BlackOutsideTheFanAndInsideTheProbe|CalcificationsCastShadows))$'}
+exclude=()
+if [ -n "$EXCLUDE" ]; then exclude=(-E "$EXCLUDE"); fi
+(cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" -LE gui "${exclude[@]}") || status=$?
 echo "sanitize: build $((built - start)) s, tests $(($(date +%s) - built)) s (ASan + UBSan, $BUILD_DIR)"
 exit $status

@@ -4,21 +4,33 @@
 # then the sanitizer and fuzzing runs (scripts/sanitize.sh, scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each step's wall time is printed at the end ("time: ..."), so that a CI
+# log shows where the 30-minute budget goes (docs/formats.md, "Time").
+t0=$(date +%s)
 bash scripts/build.sh
+t_build=$(date +%s)
 BUILD_DIR=${BUILD_DIR:-build}
 cd "$BUILD_DIR"
 status=0
 ctest --output-on-failure -j "${JOBS:-$(nproc)}" -LE gui || status=$?
+t_tests=$(date +%s)
 if ctest -N -L gui | grep -q "Total Tests: [1-9]"; then
   LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s "-screen 0 1920x1200x24" ctest --output-on-failure -L gui || status=$?
 fi
+t_gui=$(date +%s)
 cd "$OLDPWD"  # back to the checkout
 # Then the checking builds, each in its own folder (docs/formats.md,
 # "Fuzzing and sanitizers"): the non-GUI tests under ASan + UBSan
-# (build-asan/), and every file reader fuzzed for FUZZ_SECONDS (default 30)
-# per target (build-fuzz/). TRUSMESH_CHECKS=0 skips both (a quick local run).
+# (build-asan/), and every file reader fuzzed deterministically (fixed seed
+# and number of inputs per target; build-fuzz/). TRUSMESH_CHECKS=0 skips both
+# (a quick local run).
+t_asan=$t_gui t_fuzz=$t_gui
 if [ "${TRUSMESH_CHECKS:-1}" != 0 ]; then
   bash scripts/sanitize.sh || status=1
+  t_asan=$(date +%s)
   bash scripts/fuzz.sh || status=1
+  t_fuzz=$(date +%s)
 fi
+echo "time: build $((t_build - t0)) s, tests $((t_tests - t_build)) s, GUI tests $((t_gui - t_tests)) s," \
+     "sanitize $((t_asan - t_gui)) s, fuzz $((t_fuzz - t_asan)) s; total $((t_fuzz - t0)) s"
 exit $status

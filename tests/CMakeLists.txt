@@ -28,22 +28,33 @@ trusmesh_test(drawing_tool_test SOURCES drawing_tool_test.cpp LIBS trusmesh_core
 trusmesh_test(plane_sampling_test SOURCES plane_sampling_test.cpp LIBS trusmesh_core)
 trusmesh_test(window_level_test SOURCES window_level_test.cpp LIBS trusmesh_core)
 trusmesh_test(contour_list_test SOURCES contour_list_test.cpp LIBS trusmesh_core)
+trusmesh_test(evaluate_test SOURCES evaluate_test.cpp LIBS trusmesh_core)
+trusmesh_test(voxelize_test SOURCES voxelize_test.cpp LIBS trusmesh_core)
+trusmesh_test(rbf_surface_test SOURCES rbf_surface_test.cpp LIBS trusmesh_core)
+trusmesh_test(parallel_test SOURCES parallel_test.cpp LIBS trusmesh_core)
+trusmesh_test(study_test SOURCES study_test.cpp LIBS trusmesh_core)  # the study runner in-process
 # --- io --------------------------------------------------------------------
 find_package(nlohmann_json REQUIRED)  # the tests compare JSON documents
 trusmesh_test(session_json_test SOURCES session_json_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json)
-trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io)
+trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io ZLIB::ZLIB)  # zlib: compressed VTP cases
+trusmesh_test(iso_surface_test SOURCES iso_surface_test.cpp LIBS trusmesh_io trusmesh_core)
+trusmesh_test(json_util_test SOURCES json_util_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json)
+trusmesh_test(phantom_metadata_json_test SOURCES phantom_metadata_json_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json)
 trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 trusmesh_test(image_io_test SOURCES image_io_test.cpp LIBS trusmesh_io trusmesh_core)
 trusmesh_test(dicom_series_test SOURCES dicom_series_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 add_dependencies(dicom_series_test trusmesh)  # runs `trusmesh info DIR`
 trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
+trusmesh_test(shape_prior_test SOURCES shape_prior_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 11
+trusmesh_test(prior_cli_test SOURCES prior_cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(prior_cli_test trusmesh)
 trusmesh_test(synthetic_data_test SOURCES synthetic_data_test.cpp LIBS trusmesh_io trusmesh_core)
 # --- app / command line ----------------------------------------------------
 trusmesh_test(cli_test SOURCES cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(cli_test trusmesh)  # runs the binary
 trusmesh_test(phantom_cli_test SOURCES phantom_cli_test.cpp LIBS trusmesh_io LABELS cli)
 add_dependencies(phantom_cli_test trusmesh)  # runs `trusmesh phantom`
-# issue 3: info / sample / eval / study / the committed phantom (tests/cli_run.h runs the binary)
+# issue 3: info / sample / eval / study / the committed phantom (tests/support/cli_run.h runs the binary)
 trusmesh_test(info_cli_test SOURCES info_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(info_cli_test trusmesh)
 find_package(ZLIB REQUIRED)  # bad_input_test gzips a cut .nii.gz
@@ -68,12 +79,18 @@ trusmesh_test(atomic_save_test SOURCES atomic_save_test.cpp LIBS trusmesh_io LAB
 target_compile_definitions(atomic_save_test PRIVATE TRUSMESH_ATOMIC_WRITER="$<TARGET_FILE:atomic_writer_helper>")
 add_dependencies(atomic_save_test atomic_writer_helper trusmesh)
 trusmesh_test(slicer_interop_test SOURCES slicer_interop_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
-trusmesh_test(fuzz_findings_test SOURCES fuzz_findings_test.cpp LIBS trusmesh_io)  # tests/fuzz/corpus/*/finding-*
+trusmesh_test(fuzz_findings_test SOURCES fuzz_findings_test.cpp LIBS trusmesh_io LABELS cli)  # tests/fuzz/corpus/*/finding-*, also through `trusmesh check`
 add_dependencies(slicer_interop_test trusmesh)
 
 # --- issue 10: contour uncertainty in sessions and `trusmesh fit --uncertainty`; conflicts in the report ---
 trusmesh_test(uncertainty_cli_test SOURCES uncertainty_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(uncertainty_cli_test trusmesh)  # runs `trusmesh fit`
+
+# --- the studio's Qt-free models (app/studio/model): headless, also without the studio ---
+if(TARGET trusmesh_studio_model)
+  trusmesh_test(document_test SOURCES document_test.cpp LIBS trusmesh_studio_model)
+  trusmesh_test(export_jobs_test SOURCES export_jobs_test.cpp LIBS trusmesh_studio_model)
+endif()
 
 # --- studio (app/studio) ----------------------------------------------------
 # The reslicer test is VTK only (headless); the GUI tests (label gui) need an
@@ -81,18 +98,33 @@ add_dependencies(uncertainty_cli_test trusmesh)  # runs `trusmesh fit`
 if(TARGET trusmesh_studio)
   trusmesh_test(slice_reslicer_test SOURCES slice_reslicer_test.cpp LIBS trusmesh_reslice trusmesh_core)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
-  trusmesh_test(studio_gui_test SOURCES studio_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test LABELS gui)
+  # tests/support: the studio fixture (test volumes, waits, mouse/key helpers,
+  # the window) and the one main() of the GUI tests (QApplication, this run's folder).
+  add_library(trusmesh_gui_test_support STATIC support/studio_fixture.cpp support/gui_test_main.cpp)
+  target_link_libraries(trusmesh_gui_test_support PUBLIC trusmesh_studio trusmesh_io Qt5::Test GTest::gtest)
+  # trusmesh_gui_test(NAME SOURCES a.cpp LIBS x y): label gui, main() from tests/support.
+  function(trusmesh_gui_test name)
+    cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${T_SOURCES})
+    target_link_libraries(${name} PRIVATE trusmesh_gui_test_support ${T_LIBS})
+    target_compile_definitions(${name} PRIVATE
+      TRUSMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      TRUSMESH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+      TRUSMESH_CLI="$<TARGET_FILE:trusmesh>")
+    gtest_discover_tests(${name} PROPERTIES LABELS gui DISCOVERY_TIMEOUT 60)
+  endfunction()
+  trusmesh_gui_test(studio_gui_test SOURCES studio_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test)
   target_compile_definitions(studio_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
   add_dependencies(studio_gui_test trusmesh-studio)  # one test runs the binary (--screenshot)
   # The window around the views: 3D rotation and marker, status bar, File menu, loading, crossings.
-  trusmesh_test(studio_view_gui_test SOURCES studio_view_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test LABELS gui)
+  trusmesh_gui_test(studio_view_gui_test SOURCES studio_view_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test)
   # The live fit (app/studio/live_fit.h): runs `trusmesh fit` and `trusmesh-studio --benchmark-fit`.
-  trusmesh_test(studio_fit_gui_test SOURCES studio_fit_gui_test.cpp LIBS trusmesh_studio trusmesh_io nlohmann_json::nlohmann_json Qt5::Test LABELS gui)
+  trusmesh_gui_test(studio_fit_gui_test SOURCES studio_fit_gui_test.cpp LIBS trusmesh_studio trusmesh_io nlohmann_json::nlohmann_json Qt5::Test)
   target_compile_definitions(studio_fit_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
   add_dependencies(studio_fit_gui_test trusmesh-studio trusmesh)
   # Exports, Slicer markups, recovery after a SIGKILL (runs trusmesh-studio and trusmesh check/fit).
-  trusmesh_test(studio_export_gui_test SOURCES studio_export_gui_test.cpp
-    LIBS trusmesh_studio trusmesh_io trusmesh_core nlohmann_json::nlohmann_json Qt5::Test LABELS gui)
+  trusmesh_gui_test(studio_export_gui_test SOURCES studio_export_gui_test.cpp
+    LIBS trusmesh_studio trusmesh_io trusmesh_core nlohmann_json::nlohmann_json Qt5::Test)
   target_compile_definitions(studio_export_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
   add_dependencies(studio_export_gui_test trusmesh-studio trusmesh)
 endif()

@@ -13,7 +13,7 @@
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include <gtest/gtest.h>
 

@@ -3,6 +3,7 @@
 // fit report, and that failures never touch an existing output.
 #include "core/session.h"
 #include "io/session_json.h"
+#include "support/cli_run.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -21,52 +22,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using trusmesh::testing::CliResult;
+using trusmesh::testing::slurp;
+using Result = CliResult;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string quoted(const std::string& s) { return trusmesh::testing::sh_quote(s); }
 
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-/// A fresh temporary folder per test, removed afterwards.
-class Cli : public ::testing::Test {
+/// A fresh temporary folder per test, removed afterwards (tests/support/cli_run.h).
+class Cli : public trusmesh::testing::CliTest {
  protected:
-  fs::path dir;
-
-  void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("trusmesh_cli_test_" + std::to_string(::getpid()) + "_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
-
-  std::string path(const std::string& name) const { return (dir / name).string(); }
-
-  /// Runs `trusmesh ARGS` (already shell-quoted) and captures everything.
-  Result run(const std::string& args) const {
-    const std::string out = path(".stdout"), err = path(".stderr");
-    const std::string cmd = quoted(TRUSMESH_CLI) + " " + args + " >" + quoted(out) + " 2>" + quoted(err);
-    Result r;
-    const int status = std::system(cmd.c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-
   std::string write(const std::string& name, const std::string& bytes) const {
     std::ofstream(path(name), std::ios::binary) << bytes;
     return path(name);
@@ -112,15 +76,7 @@ std::string session_text(const std::string& contours, int version = 1) {
   return R"({"format": "trusmesh.session", "version": )" + std::to_string(version) + R"(, "contours": )" + contours + "}";
 }
 
-/// The contract for bad input: exit 2, nothing on stdout, one stderr line
-/// "error: ..." that names `file`.
-void expect_bad_input(const Result& r, const std::string& file) {
-  EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-}
+using trusmesh::testing::expect_bad_input;
 
 }  // namespace
 

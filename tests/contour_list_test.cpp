@@ -1,5 +1,6 @@
 // The contour list's logic (core/contour_list.h): rows, ids, planes of
-// contours, crossings with the current plane, undo history.
+// contours, crossings with the current plane. (The undo history:
+// history_guidance_test.cpp.)
 #include "core/contour_list.h"
 
 #include <gtest/gtest.h>
@@ -88,29 +89,4 @@ TEST(ContourList, PlaneOfAContour) {
   EXPECT_GT(view.normal().dot(current.normal()), 0);
   EXPECT_LT((view.origin() - p.origin()).norm(), 0.05);
   EXPECT_NEAR(view.e1().dot(current.e1()), (current.e1() - current.e1().dot(p.normal()) * p.normal()).norm(), 1e-12);
-}
-
-TEST(SessionHistory, UndoRedoCapped) {
-  SessionHistory h(3);
-  Session s;
-  EXPECT_FALSE(h.can_undo());
-  for (int i = 1; i <= 5; ++i) {
-    h.push(s);
-    Contour c;
-    c.id = i;
-    c.points = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()};
-    s.contours.push_back(c);
-  }
-  int undone = 0;
-  while (h.can_undo()) {
-    s = h.undo(s);
-    ++undone;
-  }
-  EXPECT_EQ(undone, 3);
-  EXPECT_EQ(s.contours.size(), 2u);
-  ASSERT_TRUE(h.can_redo());
-  s = h.redo(s);
-  EXPECT_EQ(s.contours.size(), 3u);
-  h.push(s);
-  EXPECT_FALSE(h.can_redo());
 }

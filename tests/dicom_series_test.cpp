@@ -7,6 +7,7 @@
 #include "core/volume.h"
 #include "io/dicom_series.h"
 #include "io/image_io.h"
+#include "support/cli_run.h"
 
 #include <gtest/gtest.h>
 #include <itkGDCMImageIO.h>
@@ -252,12 +253,10 @@ TEST_F(Dicom, ProgressAndCancellation) {
 // series: exit 2, one line naming the folder.
 TEST_F(Dicom, InfoListsTheSeries) {
   auto run = [&](const std::string& args, std::string* out, std::string* err) {
-    const std::string o = (dir / "out.txt").string(), e = (dir / "err.txt").string();
-    const int status = std::system((std::string(TRUSMESH_CLI) + " " + args + " >" + o + " 2>" + e).c_str());
-    std::ifstream fo(o), fe(e);
-    out->assign(std::istreambuf_iterator<char>(fo), {});
-    err->assign(std::istreambuf_iterator<char>(fe), {});
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const trusmesh::testing::CliResult r = trusmesh::testing::run_trusmesh(args, dir);  // tests/support/cli_run.h
+    *out = r.out;
+    *err = r.err;
+    return r.code;
   };
   Geometry a, b;
   b.nz = 4;

@@ -3,7 +3,7 @@
 // distance are that 1 mm and Dice is the analytic 2 r^3 / (r^3 + R^3); and
 // the distances agree with VTK's own vtkHausdorffDistancePointSetFilter
 // (point-to-cell) on meshes whose distance field is not constant.
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include "io/mesh_io.h"
 #include "test_meshes.h"

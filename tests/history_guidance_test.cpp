@@ -1,6 +1,7 @@
 // Undo history (core/history.h) and drawing guidance (core/guidance.h).
 #include "core/guidance.h"
 #include "core/history.h"
+#include "core/session.h"
 #include "vspring/template.h"
 
 #include <gtest/gtest.h>
@@ -11,37 +12,84 @@
 using namespace trusmesh;
 
 TEST(History, UndoRedoAndTheRedoBranchIsDroppedOnANewChange) {
-  History<int> h(0, 10);
+  History<int> h(10);
+  int cur = 0;
   EXPECT_FALSE(h.can_undo());
-  h.commit(1, "one");
-  h.commit(2, "two");
-  EXPECT_EQ(h.undo_text(), "two");
-  EXPECT_EQ(h.undo(), 1);
-  EXPECT_EQ(h.undo(), 0);
-  EXPECT_THROW(h.undo(), std::logic_error);
-  EXPECT_EQ(h.redo_text(), "one");
-  EXPECT_EQ(h.redo(), 1);
-  h.commit(5, "five");  // drops "two"
   EXPECT_FALSE(h.can_redo());
-  EXPECT_EQ(h.current(), 5);
-  EXPECT_EQ(h.undo(), 1);
-  EXPECT_EQ(h.redo(), 5);
+  h.push(cur);  // 0 -> 1
+  cur = 1;
+  h.push(cur);  // 1 -> 2
+  cur = 2;
+  cur = h.undo(cur);
+  EXPECT_EQ(cur, 1);
+  cur = h.undo(cur);
+  EXPECT_EQ(cur, 0);
+  EXPECT_FALSE(h.can_undo());
+  EXPECT_THROW(h.undo(cur), std::logic_error);
+  ASSERT_TRUE(h.can_redo());
+  cur = h.redo(cur);
+  EXPECT_EQ(cur, 1);
+  h.push(cur);  // 1 -> 5: drops the redo of 2
+  cur = 5;
+  EXPECT_FALSE(h.can_redo());
+  EXPECT_THROW(h.redo(cur), std::logic_error);
+  cur = h.undo(cur);
+  EXPECT_EQ(cur, 1);
+  cur = h.redo(cur);
+  EXPECT_EQ(cur, 5);
+  cur = h.undo(cur);
+  cur = h.undo(cur);
+  EXPECT_EQ(cur, 0);
+  EXPECT_EQ(h.redo_size(), 2u);
 }
 
-TEST(History, KeepsAtMostItsCapacity) {
-  History<int> h(0, 5);
-  for (int i = 1; i <= 20; ++i) h.commit(i, "n");
-  EXPECT_EQ(h.size(), 5u);
+TEST(History, KeepsAtMostItsCapacityAndClearForgetsEverything) {
+  History<int> h(5);
+  int cur = 0;
+  for (int i = 1; i <= 20; ++i) {
+    h.push(cur);
+    cur = i;
+  }
+  EXPECT_EQ(h.undo_size(), 5u);
   int undos = 0;
   while (h.can_undo()) {
-    h.undo();
+    cur = h.undo(cur);
     ++undos;
   }
-  EXPECT_EQ(undos, 4);
-  EXPECT_EQ(h.current(), 16);
-  h.reset(42);
-  EXPECT_EQ(h.size(), 1u);
-  EXPECT_EQ(h.current(), 42);
+  EXPECT_EQ(undos, 5);
+  EXPECT_EQ(cur, 15);  // the oldest kept state
+  EXPECT_EQ(h.redo_size(), 5u);
+  while (h.can_redo()) cur = h.redo(cur);
+  EXPECT_EQ(cur, 20);
+  h.clear();
+  EXPECT_FALSE(h.can_undo());
+  EXPECT_FALSE(h.can_redo());
+}
+
+// The studio's use (app/studio/session_model.h): session snapshots.
+TEST(History, SessionSnapshotsUndoRedoCapped) {
+  History<Session> h(3);
+  Session s;
+  for (int i = 1; i <= 5; ++i) {
+    h.push(s);
+    Contour c;
+    c.id = i;
+    c.points = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()};
+    s.contours.push_back(c);
+  }
+  int undone = 0;
+  while (h.can_undo()) {
+    s = h.undo(s);
+    ++undone;
+  }
+  EXPECT_EQ(undone, 3);
+  EXPECT_EQ(s.contours.size(), 2u);
+  ASSERT_TRUE(h.can_redo());
+  s = h.redo(s);
+  EXPECT_EQ(s.contours.size(), 3u);
+  EXPECT_EQ(s.contours.back().id, 3);
+  h.push(s);
+  EXPECT_FALSE(h.can_redo());
 }
 
 namespace {

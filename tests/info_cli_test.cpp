@@ -3,7 +3,7 @@
 // the index axes as in ITK), pixel type, components, intensity range and the
 // reader's notes exactly as io::read_image sees them; bad input exits 2 with
 // one line naming the file.
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include "core/volume.h"
 #include "io/image_io.h"

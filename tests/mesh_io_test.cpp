@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +23,9 @@
 #include <string>
 #include <tuple>
 #include <unistd.h>
+#include <utility>
+#include <vector>
+#include <zlib.h>
 
 namespace {
 
@@ -455,6 +459,298 @@ TEST_F(MeshIoTest, UnwritableLocations) {
   }
   EXPECT_THROW(write_mesh(path("m.xyz"), q), FileError);
   EXPECT_FALSE(fs::exists(path("m.xyz")));
+}
+
+// ---------------------------------------------------------------------------
+// Streams: the same bytes as the files, no file needed.
+
+TEST_F(MeshIoTest, StreamsWriteTheFilesBytesAndReadThemBack) {
+  using trusmesh::io::MeshFormat;
+  const QuadMesh q = test_quads(3);
+  const std::pair<const char*, MeshFormat> formats[] = {
+      {".stl", MeshFormat::STL}, {".obj", MeshFormat::OBJ}, {".ply", MeshFormat::PLY}, {".vtp", MeshFormat::VTP}};
+  for (const auto& [ext, format] : formats) {
+    SCOPED_TRACE(ext);
+    const std::string header = trusmesh::io::header_with_space("stream test", trusmesh::io::Space::RAS);
+    std::ostringstream out;
+    write_mesh(out, format, q, header);
+    write_mesh(path(std::string("m") + ext), q, header);
+    EXPECT_EQ(out.str(), bytes_of(path(std::string("m") + ext)));  // one writer for both
+    std::istringstream in(out.str());
+    const TriMesh t = read_mesh(in, format);
+    EXPECT_EQ(t.F.rows(), 2 * q.F.rows());
+    EXPECT_EQ(t.V.rows(), q.V.rows());
+    if (format != MeshFormat::STL) {
+      EXPECT_EQ(t.V, q.V);  // STL is float32
+    }
+    std::istringstream again(out.str());
+    EXPECT_EQ(trusmesh::io::read_mesh_space(again, format), trusmesh::io::Space::RAS);
+  }
+  // A triangle mesh, too.
+  const TriMesh tri = split02(q);
+  std::ostringstream out;
+  write_mesh(out, MeshFormat::PLY, tri);
+  std::istringstream in(out.str());
+  const TriMesh back = read_mesh(in, MeshFormat::PLY);
+  EXPECT_EQ(back.V, tri.V);
+  EXPECT_EQ(back.F, tri.F);
+}
+
+TEST_F(MeshIoTest, StreamErrorsNameTheGivenName) {
+  using trusmesh::io::MeshFormat;
+  for (MeshFormat format : {MeshFormat::STL, MeshFormat::OBJ, MeshFormat::PLY, MeshFormat::VTP}) {
+    for (const std::string& bytes : {std::string(), std::string("garbage\n")}) {
+      std::istringstream in(bytes);
+      try {
+        read_mesh(in, format, "upload #3");
+        ADD_FAILURE() << "accepted";
+      } catch (const FileError& e) {
+        EXPECT_EQ(e.path(), "upload #3");
+        EXPECT_FALSE(e.problem().empty());
+        if (bytes.empty()) {
+          EXPECT_EQ(e.problem(), "empty file");
+        }
+      }
+    }
+  }
+  // Writing checks the mesh first, and names the stream.
+  QuadMesh bad = test_quads(2);
+  bad.F(0, 0) = 1000000;
+  std::ostringstream out;
+  try {
+    write_mesh(out, MeshFormat::OBJ, bad, "x", "memory");
+    ADD_FAILURE() << "written";
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), "memory");
+    EXPECT_NE(e.problem().find("refers to vertex 1000000"), std::string::npos) << e.problem();
+  }
+  EXPECT_EQ(out.str(), "");
+}
+
+// ---------------------------------------------------------------------------
+// The VTP guard (io/mesh/vtp_guard.cpp): every encoding of every array is
+// checked before VTK's reader sees it.
+
+// A tetrahedron as VTP in one of the encodings VTK writes, the cell offsets
+// (and the SPACE string array's tuple count) replaceable.
+struct VtpCase {
+  enum Encoding { Ascii, Base64, Base64Zlib, Raw, RawZlib, Base64Appended } encoding = Raw;
+  bool uint64 = false, big_endian = false;
+  std::vector<std::int64_t> offsets{3, 6, 9, 12};
+  int space_tuples = 1;
+};
+
+std::string base64(const std::string& raw) {
+  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < raw.size(); i += 3) {
+    std::uint32_t v = static_cast<std::uint32_t>(static_cast<unsigned char>(raw[i])) << 16;
+    if (i + 1 < raw.size()) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(raw[i + 1])) << 8;
+    if (i + 2 < raw.size()) v |= static_cast<unsigned char>(raw[i + 2]);
+    out += digits[(v >> 18) & 63];
+    out += digits[(v >> 12) & 63];
+    out += i + 1 < raw.size() ? digits[(v >> 6) & 63] : '=';
+    out += i + 2 < raw.size() ? digits[v & 63] : '=';
+  }
+  return out;
+}
+
+std::string vtp_of(const VtpCase& c) {
+  const double pts[4][3] = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {0, 0, 10}};
+  const std::int64_t conn[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  const size_t hs = c.uint64 ? 8 : 4;
+  const auto put = [&](std::string& out, std::uint64_t v, size_t n) {
+    for (size_t b = 0; b < n; ++b) out += static_cast<char>((v >> (8 * (c.big_endian ? n - 1 - b : b))) & 0xFF);
+  };
+  std::string p, k, o;
+  for (const auto& v : pts)
+    for (double x : v) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &x, 8);
+      put(p, bits, 8);
+    }
+  for (std::int64_t i : conn) put(k, static_cast<std::uint64_t>(i), 8);
+  for (std::int64_t i : c.offsets) put(o, static_cast<std::uint64_t>(i), 8);
+  const std::string s = "LPS";
+  std::string str = s + '\0';
+  const bool zlib = c.encoding == VtpCase::Base64Zlib || c.encoding == VtpCase::RawZlib;
+  // One array's block: header and data (compressed: one block).
+  const auto block = [&](const std::string& raw, bool text) {
+    std::string head, data = raw;
+    if (zlib) {
+      uLongf n = compressBound(static_cast<uLong>(raw.size()));
+      std::string z(n, '\0');
+      compress(reinterpret_cast<Bytef*>(z.data()), &n, reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()));
+      z.resize(n);
+      put(head, 1, hs);
+      put(head, raw.size(), hs);
+      put(head, raw.size(), hs);
+      put(head, z.size(), hs);
+      data = z;
+      return text ? base64(head) + base64(data) : head + data;
+    }
+    put(head, raw.size(), hs);
+    return text ? base64(head + data) : head + data;
+  };
+  std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"" +
+                    std::string(c.big_endian ? "BigEndian" : "LittleEndian") + "\" header_type=\"" +
+                    (c.uint64 ? "UInt64" : "UInt32") + "\"" + (zlib ? " compressor=\"vtkZLibDataCompressor\"" : "") +
+                    ">\n<PolyData>\n";
+  const std::string tuples = std::to_string(c.space_tuples);
+  const std::string n = "NumberOfPoints=\"4\" NumberOfPolys=\"" + std::to_string(c.offsets.size()) + "\"";
+  if (c.encoding == VtpCase::Ascii) {
+    std::string ps, ks, os;
+    for (const auto& v : pts)
+      for (double x : v) ps += std::to_string(x) + " ";
+    for (std::int64_t i : conn) ks += std::to_string(i) + " ";
+    for (std::int64_t i : c.offsets) os += std::to_string(i) + " ";
+    return xml + "<FieldData><Array type=\"String\" Name=\"SPACE\" NumberOfTuples=\"" + tuples +
+           "\" format=\"ascii\">76 80 83 0</Array></FieldData>\n<Piece " + n + ">\n" +
+           "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">" + ps +
+           "</DataArray></Points>\n<Polys><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">" + ks +
+           "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">" + os +
+           "</DataArray></Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  }
+  if (c.encoding == VtpCase::Base64 || c.encoding == VtpCase::Base64Zlib) {
+    const auto da = [&](const std::string& attrs, const std::string& raw) {
+      return "<DataArray " + attrs + " format=\"binary\">" + block(raw, true) + "</DataArray>";
+    };
+    return xml + "<FieldData><Array type=\"String\" Name=\"SPACE\" NumberOfTuples=\"" + tuples +
+           "\" format=\"binary\">" + block(str, true) + "</Array></FieldData>\n<Piece " + n + ">\n<Points>" +
+           da("type=\"Float64\" NumberOfComponents=\"3\"", p) + "</Points>\n<Polys>" +
+           da("type=\"Int64\" Name=\"connectivity\"", k) + "\n" + da("type=\"Int64\" Name=\"offsets\"", o) +
+           "</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  }
+  // Appended: raw (uncompressed or zlib) or base64.
+  const bool text = c.encoding == VtpCase::Base64Appended;
+  std::string appended;
+  std::vector<size_t> at;
+  for (const std::string* raw : {&p, &k, &o, &str}) {
+    at.push_back(appended.size());
+    appended += block(*raw, text);
+  }
+  const auto off = [&](int i) { return " format=\"appended\" offset=\"" + std::to_string(at[static_cast<size_t>(i)]) + "\""; };
+  return xml + "<FieldData><Array type=\"String\" Name=\"SPACE\" NumberOfTuples=\"" + tuples + "\"" + off(3) +
+         "/></FieldData>\n<Piece " + n + ">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\"" + off(0) +
+         "/></Points>\n<Polys><DataArray type=\"Int64\" Name=\"connectivity\"" + off(1) +
+         "/>\n<DataArray type=\"Int64\" Name=\"offsets\"" + off(2) + "/></Polys>\n</Piece>\n</PolyData>\n" +
+         "<AppendedData encoding=\"" + (text ? "base64" : "raw") + "\">\n_" + appended + "\n</AppendedData>\n</VTKFile>\n";
+}
+
+std::string vtp_problem(const VtpCase& c) {
+  std::istringstream in(vtp_of(c));
+  try {
+    read_mesh(in, trusmesh::io::MeshFormat::VTP, "case.vtp");
+  } catch (const FileError& e) {
+    return e.problem();
+  }
+  return "";
+}
+
+const VtpCase::Encoding kEncodings[] = {VtpCase::Ascii, VtpCase::Base64, VtpCase::Base64Zlib,
+                                        VtpCase::Raw,   VtpCase::RawZlib, VtpCase::Base64Appended};
+
+TEST_F(MeshIoTest, VtpGuardAcceptsEveryEncodingVtkWrites) {
+  for (VtpCase::Encoding e : kEncodings)
+    for (bool uint64 : {false, true})
+      for (bool big : {false, true}) {
+        VtpCase c;
+        c.encoding = e;
+        c.uint64 = uint64;
+        c.big_endian = big;
+        SCOPED_TRACE(std::to_string(e) + (uint64 ? " UInt64" : " UInt32") + (big ? " BigEndian" : " LittleEndian"));
+        EXPECT_EQ(vtp_problem(c), "");
+        std::istringstream in(vtp_of(c));
+        const TriMesh t = read_mesh(in, trusmesh::io::MeshFormat::VTP);
+        EXPECT_EQ(t.V.rows(), 4);
+        EXPECT_EQ(t.F.rows(), 4);
+        EXPECT_EQ(t.V(3, 2), 10.0);
+        // SPACE is read where trusmesh and Slicer write it: ASCII or raw appended, uncompressed.
+        std::istringstream again(vtp_of(c));
+        const auto space = trusmesh::io::read_mesh_space(again, trusmesh::io::MeshFormat::VTP);
+        if (e == VtpCase::Ascii || e == VtpCase::Raw)
+          EXPECT_EQ(space, trusmesh::io::Space::LPS);
+        else
+          EXPECT_EQ(space, std::nullopt);
+      }
+}
+
+TEST_F(MeshIoTest, VtpGuardRefusesBadCellOffsetsInEveryEncoding) {
+  // The former open finding's shape (a last offset VTK would size the
+  // connectivity from), offsets running backwards, and too few of them.
+  const std::vector<std::vector<std::int64_t>> bad = {
+      {3, 6, 9, (std::int64_t{1} << 62) - 2}, {3, 6, 9, 13}, {3, 9, 6, 12}, {-3, 6, 9, 12}};
+  for (VtpCase::Encoding e : kEncodings)
+    for (const auto& offsets : bad) {
+      VtpCase c;
+      c.encoding = e;
+      c.offsets = offsets;
+      SCOPED_TRACE(std::to_string(e) + " last offset " + std::to_string(offsets.back()));
+      EXPECT_NE(vtp_problem(c).find("damaged VTP file: Polys: cell offset"), std::string::npos) << vtp_problem(c);
+    }
+  // NumberOfPolys says 4, the offsets array holds 3.
+  VtpCase c;
+  c.offsets = {3, 6, 9};
+  std::string bytes = vtp_of(c);
+  const size_t at = bytes.find("NumberOfPolys=\"3\"");
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 15] = '4';
+  std::istringstream in(bytes);
+  try {
+    read_mesh(in, trusmesh::io::MeshFormat::VTP, "short.vtp");
+    ADD_FAILURE() << "accepted";
+  } catch (const FileError& err) {
+    EXPECT_NE(err.problem().find("array 'offsets' holds fewer than 4 values"), std::string::npos) << err.problem();
+  }
+}
+
+TEST_F(MeshIoTest, VtpGuardRefusesStringArraysShorterThanTheirTupleCount) {
+  for (VtpCase::Encoding e : kEncodings) {
+    VtpCase c;
+    c.encoding = e;
+    c.space_tuples = 2;  // one string in the data
+    SCOPED_TRACE(std::to_string(e));
+    const std::string problem = vtp_problem(c);
+    EXPECT_NE(problem.find("array 'SPACE' holds 1"), std::string::npos) << problem;
+    EXPECT_NE(problem.find("the file says 2"), std::string::npos) << problem;
+  }
+}
+
+TEST_F(MeshIoTest, VtpGuardRefusesDamagedBlocks) {
+  VtpCase c;
+  const std::string good = vtp_of(c);
+  const size_t base = good.find('_', good.find("<AppendedData")) + 1;
+  // The points block claims 2^32 - 1 bytes.
+  std::string big = good;
+  big.replace(base, 4, std::string(4, '\xff'));
+  // An offset beyond the end of the file.
+  std::string far = good;
+  const size_t off = far.find("offset=\"", far.find("Name=\"offsets\""));
+  far.replace(off, 9, "offset=\"9");
+  // Not base64 in an inline binary array.
+  VtpCase b;
+  b.encoding = VtpCase::Base64;
+  std::string junk = vtp_of(b);
+  const size_t da = junk.find("format=\"binary\">", junk.find("<Points>")) + 16;
+  junk.replace(da, 8, "!!!!!!!!");
+  const std::pair<std::string, std::string> cases[] = {
+      {big, "claims more data than the file holds"},
+      {far, "an array's offset lies beyond the end of the file"},
+      {junk, "is truncated (its base64 data ends early or is not base64)"},
+      {good.substr(0, base + 40), "an array's offset lies beyond the end of the file"},  // cut: SPACE's block is gone
+      {good.substr(0, good.rfind("LPS") + 1), "array 'SPACE' claims more data than the file holds"},
+      {"<VTKFile type=\"PolyData\"><PolyData><Piece", "damaged VTP file: the XML does not parse"},
+      {"<html><body>hello</body></html>", "not a VTK XML file (no <VTKFile> element)"},
+  };
+  for (const auto& [bytes, want] : cases) {
+    std::istringstream in(bytes);
+    try {
+      read_mesh(in, trusmesh::io::MeshFormat::VTP, "bad.vtp");
+      ADD_FAILURE() << want << ": accepted";
+    } catch (const FileError& e) {
+      EXPECT_NE(e.problem().find(want), std::string::npos) << e.problem();
+    }
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"
+#include "support/cli_run.h"
 #include "vspring/validate.h"
 
 #include <gtest/gtest.h>
@@ -22,46 +23,13 @@ using namespace trusmesh;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using trusmesh::testing::slurp;
+using Result = trusmesh::testing::CliResult;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string quoted(const std::string& s) { return trusmesh::testing::sh_quote(s); }
 
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-class PhantomCli : public ::testing::Test {
- protected:
-  fs::path dir;
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("trusmesh_phantom_cli_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
-
-  Result run(const std::string& args) const {
-    const fs::path out = dir / ".stdout", err = dir / ".stderr";
-    const std::string cmd = quoted(TRUSMESH_CLI) + " " + args + " >" + quoted(out.string()) + " 2>" + quoted(err.string());
-    Result r;
-    const int status = std::system(cmd.c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-};
+/// A fresh temporary folder per test and `run` (tests/support/cli_run.h).
+class PhantomCli : public trusmesh::testing::CliTest {};
 
 }  // namespace
 

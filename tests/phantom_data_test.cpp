@@ -3,7 +3,7 @@
 // drawn on the true boundary) and inside the volume, and `trusmesh fit` on
 // the session followed by `trusmesh eval` against truth.stl lands close to
 // the truth. The measured error is printed (docs/validation.md quotes it).
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include "core/session.h"
 #include "core/surface_distance.h"

@@ -248,14 +248,44 @@ TEST(Phantom, CalcificationsCastShadows) {
   }
 }
 
+TEST(Phantom, MetadataDescribesTheShapeAndScene) {
+  const Phantom ph = make_phantom(coarse(5));
+  const PhantomMetadata& m = ph.metadata;
+  EXPECT_EQ(m.seed, 5u);
+  EXPECT_EQ(m.volume_ml, ph.shape.volume_ml);
+  EXPECT_EQ(m.center, ph.shape.center);
+  EXPECT_EQ(m.probe_origin, ph.scene.probe_origin);
+  EXPECT_NEAR(m.probe_axis.norm(), 1.0, 1e-12);
+  EXPECT_EQ(m.probe_axis, ph.scene.grid.direction.col(2));
+  ASSERT_EQ(m.faded_sectors.size(), ph.scene.faded.size());
+  ASSERT_EQ(m.faded_sectors.size(), static_cast<size_t>(ph.options.faded_sectors));
+  for (size_t i = 0; i < m.faded_sectors.size(); ++i) {
+    EXPECT_EQ(m.faded_sectors[i].name, ph.scene.faded[i].name);
+    EXPECT_EQ(m.faded_sectors[i].axis, ph.scene.faded[i].axis);
+    EXPECT_EQ(m.faded_sectors[i].half_angle_deg, ph.scene.faded[i].half_angle_deg);
+    EXPECT_EQ(m.faded_sectors[i].edge_deg, ph.scene.faded[i].edge_deg);
+  }
+  ASSERT_EQ(m.calcifications.size(), static_cast<size_t>(ph.options.calcifications));
+  for (size_t i = 0; i < m.calcifications.size(); ++i) {
+    EXPECT_EQ(m.calcifications[i].center, ph.scene.calcifications[i].center);
+    EXPECT_EQ(m.calcifications[i].radius_mm, ph.scene.calcifications[i].radius_mm);
+  }
+}
+
 TEST(Phantom, DeterministicPerSeedAndThreadCount) {
   const Phantom a = make_phantom(coarse(3, 1)), b = make_phantom(coarse(3, 2)), c = make_phantom(coarse(4, 2));
   EXPECT_EQ(a.volume.data, b.volume.data);
+  EXPECT_EQ(a.volume.data, make_phantom(coarse(3, 5)).volume.data);  // more threads than cores, slices handed out as they free
   EXPECT_EQ(a.label, b.label);
   EXPECT_EQ(a.truth.V, b.truth.V);
   ASSERT_EQ(a.session.contours.size(), b.session.contours.size());
   for (size_t i = 0; i < a.session.contours.size(); ++i) EXPECT_EQ(a.session.contours[i].points, b.session.contours[i].points);
   EXPECT_EQ(a.session.extra, b.session.extra);
+  EXPECT_EQ(a.metadata.volume_ml, b.metadata.volume_ml);
+  EXPECT_EQ(a.metadata.probe_origin, b.metadata.probe_origin);
+  ASSERT_EQ(a.metadata.calcifications.size(), b.metadata.calcifications.size());
+  for (size_t i = 0; i < a.metadata.calcifications.size(); ++i)
+    EXPECT_EQ(a.metadata.calcifications[i].center, b.metadata.calcifications[i].center);
   EXPECT_NE(a.volume.data, c.volume.data);
   EXPECT_NE(a.shape.volume_ml, c.shape.volume_ml);
 }
@@ -273,7 +303,7 @@ TEST(Phantom, DemoSessionLiesOnTheTruthWhereTheBoundaryIsVisible) {
   EXPECT_GT(s.display->level, 40.0);
   EXPECT_LT(s.display->level, 215.0);
   EXPECT_FALSE(s.has_fit);
-  EXPECT_EQ(s.extra.count("phantom"), 1u);
+  EXPECT_TRUE(s.extra.empty());  // the "phantom" field is written from ph.metadata (io/phantom_metadata_json.h)
   EXPECT_GE(s.contours.size(), 12u);
   EXPECT_LE(s.contours.size(), 16u);
 

@@ -8,7 +8,7 @@
 // (--noise-kind hand) moves every point along its contour's in-plane normal
 // only, by an offset of standard deviation --noise that is smooth along the
 // arc over --noise-corr mm, and is deterministic for a seed.
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include "core/session.h"
 #include "core/shapes.h"

@@ -7,7 +7,7 @@
 #include "core/session.h"
 #include "io/session_image.h"
 #include "io/session_json.h"
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include <gtest/gtest.h>
 

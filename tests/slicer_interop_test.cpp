@@ -9,6 +9,7 @@
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"
+#include "support/cli_run.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -26,18 +27,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using trusmesh::testing::slurp;
 
 /// One contour as drawn: world LPS points, open or closed, and the system
 /// the Slicer file stores it in.
@@ -124,28 +114,15 @@ std::string slicer_markups(const std::vector<Drawn>& contours) {
   return root.dump(4);
 }
 
-class SlicerInterop : public ::testing::Test {
+class SlicerInterop : public trusmesh::testing::CliTest {
  protected:
-  fs::path dir;
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("trusmesh_slicer_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
-  std::string path(const std::string& n) const { return (dir / n).string(); }
-
   /// Runs `trusmesh ARGS...`; returns the exit code (stderr shown on failure).
-  int run(const std::vector<std::string>& args) const {
-    std::string cmd = quoted(TRUSMESH_CLI);
-    for (const std::string& a : args) cmd += " " + quoted(a);
-    cmd += " >" + quoted(path(".out")) + " 2>" + quoted(path(".err"));
-    const int status = std::system(cmd.c_str());
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (code != 0) ADD_FAILURE() << cmd << "\n" << slurp(path(".err"));
-    return code;
+  int run(const std::vector<std::string>& args) {
+    last = run_args(args);
+    if (last.code != 0) ADD_FAILURE() << "trusmesh " << ::testing::PrintToString(args) << "\n" << last.err;
+    return last.code;
   }
+  trusmesh::testing::CliResult last;  ///< of the last run
 };
 
 void expect_near_points(const std::vector<Eigen::Vector3d>& got, const std::vector<Eigen::Vector3d>& want,
@@ -283,7 +260,7 @@ TEST_F(SlicerInterop, ContourUncertaintySurvivesMarkups) {
   s.contours[2].uncertainty_mm = 1.25;
   trusmesh::io::write_session(path("session.json"), s);
   ASSERT_EQ(run({"convert", path("session.json"), path("out.mrk.json"), "--ras"}), 0);
-  EXPECT_NE(slurp(path(".err")).find("default uncertainty"), std::string::npos) << slurp(path(".err"));
+  EXPECT_NE(last.err.find("default uncertainty"), std::string::npos) << last.err;
   const json m = json::parse(slurp(path("out.mrk.json")));
   EXPECT_EQ(m["markups"][2]["trusmesh"]["uncertainty_mm"], 1.25);
   EXPECT_FALSE(m["markups"][1]["trusmesh"].contains("uncertainty_mm"));

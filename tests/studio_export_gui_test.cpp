@@ -16,7 +16,8 @@
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"
-#include "test_meshes.h"
+#include "support/cli_run.h"
+#include "support/studio_fixture.h"
 #include "vspring/deform.h"
 
 #include <gtest/gtest.h>
@@ -57,34 +58,29 @@ using namespace trusmesh::studio;
 
 namespace {
 
-std::unique_ptr<QTemporaryDir> g_tmp;  // settings, data folder and files of this run
+using trusmesh::testing::run_path;
+using trusmesh::testing::settle;
+using trusmesh::testing::wait_loaded;
 
-QString tmp_path(const QString& name) { return g_tmp->filePath(name); }
+QString tmp_path(const QString& name) { return run_path(name); }
 
 // A volume with a tilted direction matrix, anisotropic spacing and a
 // non-zero origin (a label map must keep all three).
-Volume test_volume() {
-  Volume v;
-  v.grid.origin = Eigen::Vector3d(-21.0, 12.5, 40.0);
-  v.grid.direction = Eigen::AngleAxisd(0.35, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  v.grid.spacing = Eigen::Vector3d(0.5, 0.6, 0.7);
-  v.grid.size = {72, 64, 56};
-  v.data.resize(static_cast<size_t>(v.grid.count()));
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> noise(-20, 20);
-  for (int k = 0; k < v.grid.size[2]; ++k)
-    for (int j = 0; j < v.grid.size[1]; ++j)
-      for (int i = 0; i < v.grid.size[0]; ++i)
-        v.data[static_cast<size_t>(v.grid.index(i, j, k))] = 110 + 60 * std::sin(0.2f * i) * std::cos(0.15f * j) + k + noise(rng);
-  return v;
+trusmesh::testing::TestVolumeSpec export_volume_spec() {
+  trusmesh::testing::TestVolumeSpec spec;  // the default geometry
+  spec.base = 110;
+  spec.amplitude = 60;
+  spec.fi = 0.2f;
+  spec.fj = 0.15f;
+  spec.slope_k = 1.0f;
+  spec.noise = 20;
+  spec.seed = 5;
+  return spec;
 }
+Volume test_volume() { return trusmesh::testing::make_test_volume(export_volume_spec()); }
 
 const std::string& test_volume_path() {
-  static const std::string path = [] {
-    const std::string p = tmp_path("export-volume.mha").toStdString();
-    io::write_image(p, test_volume(), PixelType::Float32);
-    return p;
-  }();
+  static const std::string path = trusmesh::testing::test_volume_file("export-volume.mha", export_volume_spec());
   return path;
 }
 
@@ -120,18 +116,6 @@ std::vector<Contour> ellipsoid_contours(const VoxelGrid& g) {
           ellipsoid_cut(c, axes, {1, 1, 0.3}, 0.7, 0.4), ellipsoid_cut(c, axes, {-0.4, 1, 1}, 1.0, 1.0)};
 }
 
-bool wait_loaded(MainWindow& w, int ms = 120000) {
-  QSignalSpy spy(&w, &MainWindow::loaded);
-  if (!spy.wait(ms)) return false;
-  return spy.takeFirst().at(0).toBool();
-}
-
-void settle(int ms = 30) {
-  QApplication::processEvents();
-  QTest::qWait(ms);
-  QApplication::processEvents();
-}
-
 /// Waits for an export started on `w` and returns (ok, message).
 std::pair<bool, QString> wait_export(MainWindow& w, QSignalSpy& spy, int ms = 180000) {
   if (spy.isEmpty() && !spy.wait(ms)) return {false, "timed out"};
@@ -150,88 +134,26 @@ std::string file_bytes(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using CliRun = trusmesh::testing::CliResult;
+/// `trusmesh ARGS...` (tests/support/cli_run.h).
 CliRun run_cli(const QStringList& args) {
-  QProcess p;
-  p.start(TRUSMESH_CLI, args);
-  CliRun r;
-  if (!p.waitForFinished(300000)) return r;
-  r.code = p.exitCode();
-  r.out = p.readAllStandardOutput().toStdString();
-  r.err = p.readAllStandardError().toStdString();
-  return r;
+  std::vector<std::string> a;
+  for (const QString& s : args) a.push_back(s.toStdString());
+  return trusmesh::testing::run_trusmesh(a, run_path(QString()).toStdString());
 }
 
 std::string phantom_session() { return std::string(TRUSMESH_SOURCE_DIR) + "/data/synthetic/phantom/session.json"; }
 
-class StudioExport : public ::testing::Test {
+class StudioExport : public trusmesh::testing::StudioTest {
  protected:
-  void SetUp() override {
-    w = std::make_unique<MainWindow>();
-    w->setConfirmDiscard(false);
-    w->resize(1300, 850);
-    w->show();
-    ASSERT_TRUE(QTest::qWaitForWindowExposed(w.get()));
-    QApplication::setActiveWindow(w.get());
-    settle();
-  }
-  void TearDown() override {
-    for (QWidget* top : QApplication::topLevelWidgets())
-      if (auto* box = qobject_cast<QMessageBox*>(top)) box->done(0);
-    w.reset();
-    settle();
-  }
-  void open_test_volume() {
-    w->openImage(QString::fromStdString(test_volume_path()));
-    ASSERT_TRUE(wait_loaded(*w)) << w->lastError().toStdString();
-    settle(50);
-  }
+  void SetUp() override { show_window(QSize(1300, 850)); }
+  void open_test_volume() { open_image(test_volume_path(), 50); }
   ExportActions* ex() { return w->exportActions(); }
-  std::unique_ptr<MainWindow> w;
 };
 
 }  // namespace
 
-// ---- the parts without Qt --------------------------------------------------------------
-
-TEST(ExportRules, AClosedSurfacePassesAndAnOpenOrSelfIntersectingOneIsRefusedWithTheReason) {
-  const vspring::QuadMesh closed = trusmesh::testing::cube_sphere(6, 10.0);
-  EXPECT_EQ(export_refusal(check_mesh(closed)), "");
-
-  vspring::QuadMesh open = closed;  // one quad less: a hole
-  open.F.conservativeResize(open.F.rows() - 1, 4);
-  const std::string why = export_refusal(check_mesh(open));
-  EXPECT_NE(why.find("not watertight"), std::string::npos) << why;
-  EXPECT_NE(why.find("4 boundary edges"), std::string::npos) << why;
-
-  vspring::QuadMesh inward = closed;  // faces reversed
-  for (Eigen::Index f = 0; f < inward.F.rows(); ++f) inward.F.row(f) = inward.F.row(f).reverse().eval();
-  EXPECT_NE(export_refusal(check_mesh(inward)).find("inward"), std::string::npos);
-
-  // Two spheres overlapping in one mesh: closed and outward, but intersecting itself.
-  const vspring::QuadMesh b = trusmesh::testing::cube_sphere(6, 10.0, Eigen::RowVector3d(8, 0, 0));
-  vspring::QuadMesh both;
-  both.V.resize(closed.V.rows() + b.V.rows(), 3);
-  both.V << closed.V, b.V;
-  both.F.resize(closed.F.rows() + b.F.rows(), 4);
-  both.F << closed.F, (b.F.array() + static_cast<int>(closed.V.rows())).matrix();
-  const MeshCheck c = check_mesh(both);
-  ASSERT_GT(c.self_intersections, 0);
-  EXPECT_NE(export_refusal(c).find("intersects itself (" + std::to_string(c.self_intersections) + " pairs"), std::string::npos)
-      << export_refusal(c);
-
-  // RAS: x and y negated; a rotation, so the surface stays outward and watertight.
-  const vspring::QuadMesh ras = mesh_in_space(closed, io::Space::RAS);
-  EXPECT_EQ(ras.V.col(0), -closed.V.col(0));
-  EXPECT_EQ(ras.V.col(1), -closed.V.col(1));
-  EXPECT_EQ(ras.V.col(2), closed.V.col(2));
-  EXPECT_TRUE(check_mesh(ras).ok());
-  EXPECT_NE(export_header(io::Space::RAS).find("SPACE=RAS"), std::string::npos);
-  EXPECT_NE(export_header(io::Space::LPS).find("SPACE=LPS"), std::string::npos);
-}
+// (The parts without Qt — refusal rules, RAS, the jobs — are tested headless in export_jobs_test.)
 
 // ---- mesh export ---------------------------------------------------------------------------
 
@@ -806,21 +728,4 @@ TEST(StudioRecovery, AStudioKilledAfterTwoContoursIsRestoredWithBothOnTheNextSta
   EXPECT_TRUE(next.sessionModel()->dirty());
   EXPECT_TRUE(next.windowHandle()->title().contains('*'));
   EXPECT_TRUE(QFileInfo::exists(copy));  // kept (now this window's) until saved
-}
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  if (::testing::GTEST_FLAG(list_tests)) return RUN_ALL_TESTS();  // test discovery at build time: no display
-  g_tmp = std::make_unique<QTemporaryDir>();
-  // The user's data folder (recovery copies) inside this run's folder.
-  qputenv("XDG_DATA_HOME", g_tmp->filePath("xdg-data").toLocal8Bit());
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
-  QApplication app(argc, argv);
-  QSettings::setDefaultFormat(QSettings::IniFormat);
-  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, g_tmp->path());
-  QApplication::setOrganizationName("trusmesh-test");
-  QApplication::setApplicationName("studio_export_gui_test");
-  const int rc = RUN_ALL_TESTS();
-  g_tmp.reset();
-  return rc;
 }

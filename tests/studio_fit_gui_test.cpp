@@ -22,8 +22,11 @@
 #include "core/shapes.h"
 #include "io/image_io.h"
 #include "io/session_json.h"
+#include "support/cli_run.h"
+#include "support/studio_fixture.h"
 #include "vspring/deform.h"
 #include "vspring/validate.h"
+#include "io/shape_model_io.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -70,56 +73,17 @@ using namespace trusmesh::studio;
 
 namespace {
 
-std::unique_ptr<QTemporaryDir> g_tmp;
+using trusmesh::testing::key;
+using trusmesh::testing::mouse;
+using trusmesh::testing::run_path;
+using trusmesh::testing::settle;
+using trusmesh::testing::wait_loaded;
 
-// A volume with a tilted direction matrix, anisotropic spacing and a
-// non-zero origin (as in studio_gui_test).
-Volume test_volume() {
-  Volume v;
-  v.grid.origin = Eigen::Vector3d(-21.0, 12.5, 40.0);
-  v.grid.direction = Eigen::AngleAxisd(0.35, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  v.grid.spacing = Eigen::Vector3d(0.5, 0.6, 0.7);
-  v.grid.size = {72, 64, 56};
-  v.data.resize(static_cast<size_t>(v.grid.count()));
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<float> noise(-25, 25);
-  for (int k = 0; k < v.grid.size[2]; ++k)
-    for (int j = 0; j < v.grid.size[1]; ++j)
-      for (int i = 0; i < v.grid.size[0]; ++i)
-        v.data[static_cast<size_t>(v.grid.index(i, j, k))] =
-            120 + 70 * std::sin(0.25f * i) * std::cos(0.18f * j) + 1.5f * k + noise(rng);
-  return v;
-}
-
+// The default test volume (tests/support/studio_fixture.h, as in studio_gui_test):
+// a tilted direction matrix, anisotropic spacing and a non-zero origin.
 const std::string& test_volume_path() {
-  static const std::string path = [] {
-    const std::string p = g_tmp->filePath("fit-test-volume.mha").toStdString();
-    io::write_image(p, test_volume(), PixelType::Float32);
-    return p;
-  }();
+  static const std::string path = trusmesh::testing::test_volume_file("fit-test-volume.mha");
   return path;
-}
-
-bool wait_loaded(MainWindow& w, int ms = 60000) {
-  QSignalSpy spy(&w, &MainWindow::loaded);
-  if (!spy.wait(ms)) return false;
-  return spy.takeFirst().at(0).toBool();
-}
-
-void settle(int ms = 30) {
-  QApplication::processEvents();
-  QTest::qWait(ms);
-  QApplication::processEvents();
-}
-
-void mouse(QWidget* w, QEvent::Type type, const QPointF& at, Qt::MouseButton button, Qt::MouseButtons buttons) {
-  QMouseEvent e(type, at, w->mapToGlobal(QPoint(0, 0)) + at, button, buttons, Qt::NoModifier);
-  QApplication::sendEvent(w, &e);
-}
-
-void key(MainWindow& w, Qt::Key k, Qt::KeyboardModifiers mods = Qt::NoModifier) {
-  QTest::keyClick(&w, k, mods);
-  settle(5);
 }
 
 double panel_number(const QLabel* l) { return l->text().split(' ').front().toDouble(); }
@@ -127,10 +91,10 @@ double panel_number(const QLabel* l) { return l->text().split(' ').front().toDou
 // `trusmesh fit SESSION --report`: the report's JSON.
 nlohmann::json cli_fit(const QString& session) {
   const QString out = session + ".stl", report = session + ".report.json";
-  QProcess p;
-  p.start(TRUSMESH_CLI, {"fit", session, "-o", out, "--report", report});
-  EXPECT_TRUE(p.waitForFinished(120000));
-  EXPECT_EQ(p.exitCode(), 0) << p.readAllStandardError().toStdString();
+  const trusmesh::testing::CliResult r = trusmesh::testing::run_trusmesh(
+      std::vector<std::string>{"fit", session.toStdString(), "-o", out.toStdString(), "--report", report.toStdString()},
+      run_path(QString()).toStdString());
+  EXPECT_EQ(r.code, 0) << r.err;
   std::ifstream in(report.toStdString());
   nlohmann::json j;
   if (in) in >> j;
@@ -195,34 +159,18 @@ Session conflicting_session(const Eigen::Vector3d& centre, int& displaced) {
   return s;
 }
 
-class LiveFitStudio : public ::testing::Test {
+class LiveFitStudio : public trusmesh::testing::StudioTest {
  protected:
   void SetUp() override {
-    w = std::make_unique<MainWindow>();
-    w->setConfirmDiscard(false);
-    // Recovery copies (another part of the studio) go to this test's own folder, never asked about.
-    w->recovery()->setFolder(g_tmp->filePath(QString("recovery-") + ::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    w->recovery()->setAnswer(Recovery::Answer::Discard);
-    w->resize(1500, 950);
-    w->show();
-    ASSERT_TRUE(QTest::qWaitForWindowExposed(w.get()));
-    QApplication::setActiveWindow(w.get());
-    settle();
-    w->openImage(QString::fromStdString(test_volume_path()));
-    ASSERT_TRUE(wait_loaded(*w)) << w->lastError().toStdString();
-    settle(100);
+    ASSERT_NO_FATAL_FAILURE(show_window(QSize(1500, 950), [](MainWindow& m) {
+      // Recovery copies (another part of the studio) go to this test's own folder, never asked about.
+      m.recovery()->setFolder(run_path(QString("recovery-") + ::testing::UnitTest::GetInstance()->current_test_info()->name()));
+      m.recovery()->setAnswer(Recovery::Answer::Discard);
+    }));
+    open_image(test_volume_path());
   }
-  void TearDown() override {
-    for (QWidget* top : QApplication::topLevelWidgets())
-      if (auto* box = qobject_cast<QMessageBox*>(top)) box->close();
-    w.reset();
-    settle();
-  }
-  const Volume& volume() { return *w->coordinator()->volume(); }
-  SliceViewWidget* view() { return w->sliceView(); }
   LiveFit* live() { return w->liveFit(); }
   const Session& session() { return w->sessionModel()->session(); }
-  QPointF local_of_plane(const Eigen::Vector2d& uv) { return view()->toLocal(view()->view().plane_to_screen(uv)); }
 
   // The test ellipsoid: semi-axes along the volume's index axes, at its centre.
   Eigen::Vector3d centre() { return grid_center(volume().grid); }
@@ -271,7 +219,6 @@ class LiveFitStudio : public ::testing::Test {
   // The cold fit of the session as it is, computed here (not by the studio).
   vspring::FitResult reference_fit() { return vspring::fit_contours(to_fit_input(session()), session().fit); }
 
-  std::unique_ptr<MainWindow> w;
 };
 
 }  // namespace
@@ -312,7 +259,7 @@ TEST_F(LiveFitStudio, ThreeDraggedContoursGiveAWatertightSurfaceWhoseVolumeEqual
 
   // The panel's volume equals `trusmesh fit` on the saved session to 0.1 %.
   const double panel_ml = panel_number(live()->panel()->volumeLabel());
-  const QString path = g_tmp->filePath("three-contours.json");
+  const QString path = run_path("three-contours.json");
   ASSERT_TRUE(w->saveSession(path));
   const nlohmann::json report = cli_fit(path);
   ASSERT_TRUE(report.contains("volume_ml"));
@@ -357,7 +304,7 @@ TEST_F(LiveFitStudio, UndoAndRedoOfContoursAndFitSettingsRefitTheSurface) {
   EXPECT_EQ(w->fittedMesh()->F.rows(), 6 * 6 * 6 * 4);  // 6 n^2 quads, one refinement level
   const double v6 = live()->fittedOutcome()->stats.volume_ml();
   // ... and `trusmesh fit` reads it from the saved session.
-  const QString path = g_tmp->filePath("resolution-6.json");
+  const QString path = run_path("resolution-6.json");
   ASSERT_TRUE(w->saveSession(path));
   const nlohmann::json report = cli_fit(path);
   EXPECT_EQ(report["quads"].get<long>(), 6 * 6 * 6 * 4);
@@ -381,6 +328,39 @@ TEST_F(LiveFitStudio, UndoAndRedoOfContoursAndFitSettingsRefitTheSurface) {
   EXPECT_EQ(session().fit.resolution, vspring::FitOptions{}.resolution);
   ASSERT_TRUE(live()->waitForFit());
   EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v3, 1e-12 * v3);
+}
+
+// The anatomical prior (issue 11): a click on the Fit panel's switch turns
+// the shipped shape model on for the session, undoably; the saved session
+// carries it and `trusmesh fit` gives the same surface.
+TEST_F(LiveFitStudio, ThePriorSwitchIsAnUndoableSessionSettingThatTheCommandLineFollows) {
+  draw_three();
+  ASSERT_TRUE(live()->waitForFit());
+  QCheckBox* prior = live()->panel()->priorCheck();
+  ASSERT_TRUE(prior->isEnabled()) << "this build has no shipped shape model";
+  EXPECT_FALSE(prior->isChecked());
+  EXPECT_FALSE(session().fit.prior);
+  EXPECT_FALSE(live()->panel()->priorWeightSpin()->isEnabled());
+  const double off = live()->fittedOutcome()->stats.volume_ml();
+  QTest::mouseClick(prior, Qt::LeftButton, Qt::NoModifier, QPoint(8, prior->height() / 2));  // the box itself
+  ASSERT_TRUE(prior->isChecked());
+  ASSERT_TRUE(session().fit.prior);
+  EXPECT_EQ(session().fit.prior, io::shipped_prior());
+  EXPECT_TRUE(live()->panel()->priorWeightSpin()->isEnabled());
+  ASSERT_TRUE(live()->waitForFit());
+  const double on = live()->fittedOutcome()->stats.volume_ml();
+  EXPECT_GT(std::abs(on - off), 1e-6 * off) << "three contours leave room for the prior to change the surface";
+  const QString path = run_path("prior-on.json");
+  ASSERT_TRUE(w->saveSession(path));
+  EXPECT_NE(trusmesh::testing::slurp(path.toStdString()).find("\"prior\": \"shipped\""), std::string::npos);
+  const nlohmann::json report = cli_fit(path);
+  EXPECT_TRUE(report["prior"]["used"].get<bool>());
+  EXPECT_NEAR(report["volume_ml"].get<double>(), on, 1e-9 * on);
+  key(*w, Qt::Key_Z, Qt::ControlModifier);  // undo
+  EXPECT_FALSE(session().fit.prior);
+  EXPECT_FALSE(prior->isChecked());
+  ASSERT_TRUE(live()->waitForFit());
+  EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), off, 1e-12 * off);
 }
 
 // The Fit panel's uncertainty sigma is the session's default (unset: the
@@ -421,7 +401,7 @@ TEST_F(LiveFitStudio, EditingTheUncertaintyChangesTheSessionDefaultUndoablyAndRe
   EXPECT_NEAR(edited->stats.volume_ml(), v_edit, 1e-9 * v_edit);
 
   // Saved at the session's top level (and `trusmesh fit` reads it there).
-  const QString path = g_tmp->filePath("uncertainty.json");
+  const QString path = run_path("uncertainty.json");
   ASSERT_TRUE(w->saveSession(path));
   const Session saved = io::read_session(path.toStdString());
   ASSERT_TRUE(saved.uncertainty_mm.has_value());
@@ -469,7 +449,7 @@ TEST_F(LiveFitStudio, EditingTheUncertaintyChangesTheSessionDefaultUndoablyAndRe
 TEST_F(LiveFitStudio, AConflictIsListedAndClickingItSelectsBothContoursAndMarksTheStretch) {
   int displaced = 0;
   const Session input = conflicting_session(centre(), displaced);
-  const QString path = g_tmp->filePath("conflict.json");
+  const QString path = run_path("conflict.json");
   io::write_session(path.toStdString(), input);
   w->openSession(path);  // contours only: the test volume stays
   ASSERT_EQ(session().contours.size(), input.contours.size()) << w->lastError().toStdString();
@@ -607,7 +587,7 @@ TEST_F(LiveFitStudio, AConflictIsListedAndClickingItSelectsBothContoursAndMarksT
 TEST_F(LiveFitStudio, TheConflictMarkFollowsNewResults) {
   int displaced = 0;
   const Session input = conflicting_session(centre(), displaced);
-  const QString path = g_tmp->filePath("conflict-follow.json");
+  const QString path = run_path("conflict-follow.json");
   io::write_session(path.toStdString(), input);
   w->openSession(path);
   ASSERT_TRUE(live()->waitForFit(120000));
@@ -1084,19 +1064,4 @@ TEST(StudioCommandLine, BenchmarkFitPrintsPreviewAndFinalTimes) {
   q.start(TRUSMESH_STUDIO, {"--benchmark-fit", "x"});
   ASSERT_TRUE(q.waitForFinished(60000));
   EXPECT_EQ(q.exitCode(), 2);
-}
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  if (::testing::GTEST_FLAG(list_tests)) return RUN_ALL_TESTS();  // test discovery at build time: no display
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
-  QApplication app(argc, argv);
-  g_tmp = std::make_unique<QTemporaryDir>();
-  QSettings::setDefaultFormat(QSettings::IniFormat);
-  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, g_tmp->path());
-  QApplication::setOrganizationName("trusmesh-test");
-  QApplication::setApplicationName("studio_fit_gui_test");
-  const int rc = RUN_ALL_TESTS();
-  g_tmp.reset();
-  return rc;
 }

@@ -8,6 +8,7 @@
 #include "core/contour_list.h"
 #include "io/image_io.h"
 #include "io/session_json.h"
+#include "support/studio_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -36,108 +37,26 @@ using namespace trusmesh::studio;
 
 namespace {
 
-std::unique_ptr<QTemporaryDir> g_tmp;  // settings and files of this run
+using trusmesh::testing::drag;
+using trusmesh::testing::key;
+using trusmesh::testing::mouse;
+using trusmesh::testing::run_path;
+using trusmesh::testing::settle;
+using trusmesh::testing::wait_loaded;
+using trusmesh::testing::wheel;
 
-// A volume with structure at every scale, a tilted direction matrix,
-// anisotropic spacing and a non-zero origin.
-Volume test_volume() {
-  Volume v;
-  v.grid.origin = Eigen::Vector3d(-21.0, 12.5, 40.0);
-  v.grid.direction = Eigen::AngleAxisd(0.35, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  v.grid.spacing = Eigen::Vector3d(0.5, 0.6, 0.7);
-  v.grid.size = {72, 64, 56};
-  v.data.resize(static_cast<size_t>(v.grid.count()));
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<float> noise(-25, 25);
-  for (int k = 0; k < v.grid.size[2]; ++k)
-    for (int j = 0; j < v.grid.size[1]; ++j)
-      for (int i = 0; i < v.grid.size[0]; ++i)
-        v.data[static_cast<size_t>(v.grid.index(i, j, k))] =
-            120 + 70 * std::sin(0.25f * i) * std::cos(0.18f * j) + 1.5f * k + noise(rng);
-  return v;
-}
-
+// The default test volume (tests/support/studio_fixture.h): structure at
+// every scale, a tilted direction matrix, anisotropic spacing and a non-zero origin.
 const std::string& test_volume_path() {
-  static const std::string path = [] {
-    const std::string p = g_tmp->filePath("test-volume.mha").toStdString();
-    io::write_image(p, test_volume(), PixelType::Float32);
-    return p;
-  }();
+  static const std::string path = trusmesh::testing::test_volume_file("test-volume.mha");
   return path;
 }
 
-bool wait_loaded(MainWindow& w, int ms = 60000) {
-  QSignalSpy spy(&w, &MainWindow::loaded);
-  if (!spy.wait(ms)) return false;
-  return spy.takeFirst().at(0).toBool();
-}
-
-void settle(int ms = 30) {
-  QApplication::processEvents();
-  QTest::qWait(ms);
-  QApplication::processEvents();
-}
-
-// Sends a mouse event at a sub-pixel widget position (what a tablet or a
-// high-resolution mouse delivers; QTest only takes integer points).
-void mouse(QWidget* w, QEvent::Type type, const QPointF& at, Qt::MouseButton button, Qt::MouseButtons buttons,
-           Qt::KeyboardModifiers mods = Qt::NoModifier) {
-  QMouseEvent e(type, at, w->mapToGlobal(QPoint(0, 0)) + at, button, buttons, mods);
-  QApplication::sendEvent(w, &e);
-}
-
-void drag(QWidget* w, QPointF from, QPointF to, Qt::MouseButton button, Qt::KeyboardModifiers mods = Qt::NoModifier,
-          int steps = 10) {
-  mouse(w, QEvent::MouseButtonPress, from, button, button, mods);
-  for (int i = 1; i <= steps; ++i) mouse(w, QEvent::MouseMove, from + (to - from) * (double(i) / steps), Qt::NoButton, button, mods);
-  mouse(w, QEvent::MouseButtonRelease, to, button, Qt::NoButton, mods);
-}
-
-void wheel(QWidget* w, QPointF at, int angle, Qt::KeyboardModifiers mods = Qt::NoModifier) {
-  QWheelEvent e(at, w->mapToGlobal(QPoint(0, 0)) + at, QPoint(), QPoint(0, angle), Qt::NoButton, mods, Qt::NoScrollPhase, false);
-  QApplication::sendEvent(w, &e);
-}
-
-void key(MainWindow& w, Qt::Key k, Qt::KeyboardModifiers mods = Qt::NoModifier) {
-  QTest::keyClick(&w, k, mods);
-  settle(5);
-}
-
-class Studio : public ::testing::Test {
+class Studio : public trusmesh::testing::StudioTest {
  protected:
-  void SetUp() override {
-    w = std::make_unique<MainWindow>();
-    w->setConfirmDiscard(false);
-    w->resize(1400, 900);
-    w->show();
-    ASSERT_TRUE(QTest::qWaitForWindowExposed(w.get()));
-    QApplication::setActiveWindow(w.get());
-    settle();
-  }
-  void TearDown() override {
-    for (QWidget* top : QApplication::topLevelWidgets())
-      if (auto* box = qobject_cast<QMessageBox*>(top)) box->close();
-    w.reset();
-    settle();
-  }
-  void open_test_volume() {
-    w->openImage(QString::fromStdString(test_volume_path()));
-    ASSERT_TRUE(wait_loaded(*w)) << w->lastError().toStdString();
-    settle(100);
-  }
-  const Volume& volume() { return *w->coordinator()->volume(); }
-  SliceViewWidget* view() { return w->sliceView(); }
+  void open_test_volume() { open_image(test_volume_path()); }
   // An oblique plane through the volume's centre.
-  SlicePlane oblique(double a = 0.4, double b = -0.3) {
-    SlicePlane p = default_plane(volume().grid);
-    p.tilt(a, b);
-    return p;
-  }
-  QPointF local_of_plane(const Eigen::Vector2d& uv) { return view()->toLocal(view()->view().plane_to_screen(uv)); }
-  Eigen::Vector3d world_at(const QPointF& local) {
-    return w->coordinator()->plane().to_world(view()->view().screen_to_plane(view()->toScreen(local)));
-  }
-  std::unique_ptr<MainWindow> w;
+  SlicePlane oblique(double a = 0.4, double b = -0.3) { return StudioTest::oblique(a, b); }
 };
 
 }  // namespace
@@ -491,7 +410,7 @@ TEST_F(Studio, ABadFileShowsAnErrorNamingItAndKeepsWhatTheUserHad) {
   c.points = {Eigen::Vector3d(0, 0, 50), Eigen::Vector3d(1, 0, 50)};
   w->sessionModel()->addContour(c);
   const auto before = w->coordinator()->volume();
-  const QString bad = g_tmp->filePath("not-an-image.mha");
+  const QString bad = run_path("not-an-image.mha");
   QFile f(bad);
   ASSERT_TRUE(f.open(QIODevice::WriteOnly));
   f.write("ObjectType = Image\nNDims = 3\nDimSize = 10 10 10\nElementType = MET_FLOAT\nElementDataFile = LOCAL\nabc");
@@ -530,7 +449,7 @@ TEST_F(Studio, ScreenshotHasContentInBothViews) {
 }
 
 TEST(StudioCommandLine, ScreenshotOptionWritesAPngAndExits0) {
-  const QString out = g_tmp->filePath("shot.png");
+  const QString out = run_path("shot.png");
   QProcess p;
   p.start(TRUSMESH_STUDIO, {QString::fromStdString(test_volume_path()), "--screenshot", out, "--size", "1200x800"});
   ASSERT_TRUE(p.waitForFinished(120000));
@@ -571,19 +490,4 @@ TEST_F(Studio, RealUltrasoundVolume) {
       if (qRed(img.pixel(x, y)) > 0) ++nonzero;
     }
   EXPECT_GT(nonzero, 20);
-}
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  if (::testing::GTEST_FLAG(list_tests)) return RUN_ALL_TESTS();  // test discovery at build time: no display
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
-  QApplication app(argc, argv);
-  g_tmp = std::make_unique<QTemporaryDir>();
-  QSettings::setDefaultFormat(QSettings::IniFormat);
-  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, g_tmp->path());
-  QApplication::setOrganizationName("trusmesh-test");
-  QApplication::setApplicationName("studio_gui_test");
-  const int rc = RUN_ALL_TESTS();
-  g_tmp.reset();
-  return rc;
 }

@@ -11,6 +11,7 @@
 #include "core/contour_list.h"
 #include "io/image_io.h"
 #include "io/session_json.h"
+#include "support/studio_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -49,52 +50,28 @@ using Rgb = std::array<double, 3>;
 
 namespace {
 
-std::unique_ptr<QTemporaryDir> g_tmp;
+using trusmesh::testing::drag;
+using trusmesh::testing::key;
+using trusmesh::testing::mouse;
+using trusmesh::testing::run_path;
+using trusmesh::testing::settle;
+using trusmesh::testing::wait_loaded;
 
 // A tilted, anisotropic volume with structure at every scale.
-Volume test_volume(int n) {
-  Volume v;
-  v.grid.origin = Eigen::Vector3d(-18.0, 9.5, 31.0);
-  v.grid.direction = Eigen::AngleAxisd(0.3, Eigen::Vector3d(2, -1, 3).normalized()).toRotationMatrix();
-  v.grid.spacing = Eigen::Vector3d(0.5, 0.55, 0.6);
-  v.grid.size = {n, n - 6, n - 12};
-  v.data.resize(static_cast<size_t>(v.grid.count()));
-  for (int k = 0; k < v.grid.size[2]; ++k)
-    for (int j = 0; j < v.grid.size[1]; ++j)
-      for (int i = 0; i < v.grid.size[0]; ++i)
-        v.data[static_cast<size_t>(v.grid.index(i, j, k))] =
-            100 + 60 * std::sin(0.21f * i) * std::cos(0.17f * j) + 2.0f * k;
-  return v;
-}
-
 std::string volume_path(int n) {
-  const std::string p = g_tmp->filePath(QString("view-test-%1.mha").arg(n)).toStdString();
-  if (!QFileInfo::exists(QString::fromStdString(p))) io::write_image(p, test_volume(n), PixelType::Float32);
-  return p;
-}
-
-bool wait_loaded(MainWindow& w, int ms = 60000) {
-  QSignalSpy spy(&w, &MainWindow::loaded);
-  if (!spy.wait(ms)) return false;
-  return spy.takeFirst().at(0).toBool();
-}
-
-void settle(int ms = 30) {
-  QApplication::processEvents();
-  QTest::qWait(ms);
-  QApplication::processEvents();
-}
-
-void mouse(QWidget* w, QEvent::Type type, const QPointF& at, Qt::MouseButton button, Qt::MouseButtons buttons,
-           Qt::KeyboardModifiers mods = Qt::NoModifier) {
-  QMouseEvent e(type, at, w->mapToGlobal(QPoint(0, 0)) + at, button, buttons, mods);
-  QApplication::sendEvent(w, &e);
-}
-
-void drag(QWidget* w, QPointF from, QPointF to, Qt::MouseButton button, int steps = 12) {
-  mouse(w, QEvent::MouseButtonPress, from, button, button);
-  for (int i = 1; i <= steps; ++i) mouse(w, QEvent::MouseMove, from + (to - from) * (double(i) / steps), Qt::NoButton, button);
-  mouse(w, QEvent::MouseButtonRelease, to, button, Qt::NoButton);
+  trusmesh::testing::TestVolumeSpec spec;
+  spec.origin = Eigen::Vector3d(-18.0, 9.5, 31.0);
+  spec.axis = Eigen::Vector3d(2, -1, 3);
+  spec.angle = 0.3;
+  spec.spacing = Eigen::Vector3d(0.5, 0.55, 0.6);
+  spec.size = {n, n - 6, n - 12};
+  spec.base = 100;
+  spec.amplitude = 60;
+  spec.fi = 0.21f;
+  spec.fj = 0.17f;
+  spec.slope_k = 2.0f;
+  spec.noise = 0;
+  return trusmesh::testing::test_volume_file(QString("view-test-%1.mha").arg(n), spec);
 }
 
 Eigen::Vector3d view_direction(vtkCamera* c) {
@@ -127,36 +104,9 @@ int count_colour(const QImage& img, const Rgb& c, int tol = 40) {
   return n;
 }
 
-class StudioView : public ::testing::Test {
+class StudioView : public trusmesh::testing::StudioTest {
  protected:
-  void SetUp() override {
-    w = std::make_unique<MainWindow>();
-    w->setConfirmDiscard(false);
-    w->resize(1400, 900);
-    w->show();
-    ASSERT_TRUE(QTest::qWaitForWindowExposed(w.get()));
-    QApplication::setActiveWindow(w.get());
-    settle();
-  }
-  void TearDown() override {
-    for (QWidget* top : QApplication::topLevelWidgets())
-      if (auto* box = qobject_cast<QMessageBox*>(top)) box->close();
-    w.reset();
-    settle();
-  }
-  void open(int n = 64) {
-    w->openImage(QString::fromStdString(volume_path(n)));
-    ASSERT_TRUE(wait_loaded(*w)) << w->lastError().toStdString();
-    settle(100);
-  }
-  const Volume& volume() { return *w->coordinator()->volume(); }
-  SliceViewWidget* view() { return w->sliceView(); }
-  SlicePlane oblique(double a, double b) {
-    SlicePlane p = default_plane(volume().grid);
-    p.tilt(a, b);
-    return p;
-  }
-  std::unique_ptr<MainWindow> w;
+  void open(int n = 64) { open_image(volume_path(n)); }
 };
 
 }  // namespace
@@ -173,11 +123,11 @@ TEST_F(StudioView, TheThreeDViewRotatesFreelyWithTheMouseAndLeavesThePlaneAlone)
   const SlicePlane p0 = w->coordinator()->plane();
   const QPointF c(v3->width() * 0.5, v3->height() * 0.5);
   // Horizontal then vertical drags: the camera turns about two axes.
-  drag(v3, c, c + QPointF(120, 0), Qt::LeftButton);
+  drag(v3, c, c + QPointF(120, 0), Qt::LeftButton, Qt::NoModifier, 12);
   settle();
   const Eigen::Vector3d d1 = view_direction(cam);
   EXPECT_GT(std::acos(std::clamp(d0.dot(d1), -1.0, 1.0)) * 180 / M_PI, 10.0);
-  drag(v3, c, c + QPointF(0, 100), Qt::LeftButton);
+  drag(v3, c, c + QPointF(0, 100), Qt::LeftButton, Qt::NoModifier, 12);
   settle();
   const Eigen::Vector3d d2 = view_direction(cam);
   EXPECT_GT(std::acos(std::clamp(d1.dot(d2), -1.0, 1.0)) * 180 / M_PI, 10.0);
@@ -286,7 +236,7 @@ TEST_F(StudioView, TheFileMenuOpensSavesListsRecentFilesAndQuits) {
   EXPECT_EQ(volume().grid.size[0], 48);
 
   // Save puts the image's relative path and checksum in the session.
-  const QString session = g_tmp->filePath("menu-session.json");
+  const QString session = run_path("menu-session.json");
   ASSERT_TRUE(w->saveSession(session));
   QFile f(session);
   ASSERT_TRUE(f.open(QIODevice::ReadOnly));
@@ -405,19 +355,4 @@ TEST_F(StudioView, TheContourListShowsEachContoursPlaneWhereTheNarrowPanelShowsI
   EXPECT_EQ(t->item(0, plane_col)->toolTip().toStdString(), describe_plane(&volume().grid, *s.contours[0].plane));
   // In the default 1400-px window the Plane column starts inside the visible part of the table.
   EXPECT_LT(t->columnViewportPosition(plane_col), t->viewport()->width());
-}
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  if (::testing::GTEST_FLAG(list_tests)) return RUN_ALL_TESTS();  // test discovery at build time: no display
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
-  QApplication app(argc, argv);
-  g_tmp = std::make_unique<QTemporaryDir>();
-  QSettings::setDefaultFormat(QSettings::IniFormat);
-  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, g_tmp->path());
-  QApplication::setOrganizationName("trusmesh-test");
-  QApplication::setApplicationName("studio_view_gui_test");
-  const int rc = RUN_ALL_TESTS();
-  g_tmp.reset();
-  return rc;
 }

@@ -5,7 +5,7 @@
 // a list of --noise sigmas, --uncertainty) has one row per noise kind x sigma
 // x fit, vspring once per uncertainty, and tables and a plot against sigma.
 // The repeatability mode writes its pairwise table. Bad options exit 2.
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include <gtest/gtest.h>
 

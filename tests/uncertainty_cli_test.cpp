@@ -7,7 +7,7 @@
 // The sessions here are closed loops cut from an ellipsoid (world mm) on
 // planes z, x and y = const, with session ids 11, 12, ... (neither 0- nor
 // 1-based positions, so that a message using positions shows).
-#include "cli_run.h"
+#include "support/cli_run.h"
 
 #include "core/session.h"
 #include "io/session_json.h"

@@ -7,6 +7,7 @@ add_library(vspring
   conflicts.cpp
   subdivision.cpp
   validate.cpp
+  shape_model.cpp
 )
 target_include_directories(vspring PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vspring PUBLIC Eigen3::Eigen)

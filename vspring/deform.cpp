@@ -18,11 +18,13 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <numeric>
+#include <unordered_map>
 
 namespace vspring {
 namespace {
 
-constexpr double kAbsurdMm = 1e5;
+constexpr double kAbsurdMm = kMaxCoordinateMm;  // vspring/errors.h, the bound every reader shares
 /// sigma_0: the noise floor added to every contour's sigma, so that sigma = 0
 /// (exact input) gives a finite data weight: the surface then interpolates
 /// the contours as closely as the mesh can, which is what the old iteration did.
@@ -54,6 +56,7 @@ void check_options(const FitOptions& o) {
   if (o.max_iterations < 1) bad("max_iterations must be >= 1, got " + std::to_string(o.max_iterations));
   if (!(o.robust_scale_mm > 0) || !std::isfinite(o.robust_scale_mm)) bad("robust_scale_mm must be > 0, got " + fmt(o.robust_scale_mm));
   if (!(o.uncertainty_mm >= 0) || !std::isfinite(o.uncertainty_mm)) bad("uncertainty_mm must be >= 0, got " + fmt(o.uncertainty_mm));
+  if (!(o.prior_weight >= 0) || !std::isfinite(o.prior_weight)) bad("prior_weight must be >= 0, got " + fmt(o.prior_weight));
 }
 
 // ------------------------------------------------------------ the problem
@@ -74,6 +77,7 @@ struct Problem {
   std::vector<double> contour_sigma;
   std::vector<int> ids;
   std::vector<std::string> warnings;
+  const ShapeModel* prior = nullptr;  // the shape prior, if it takes part (run_fit)
 };
 
 Points to_world(const Points& local, const Problem& pb) { return (local * pb.R.transpose()).rowwise() + pb.t.transpose(); }
@@ -160,7 +164,141 @@ struct SolveState {
   detail::Assignment asg;
   Eigen::VectorXd rho;      // #P robust weights in [0, 1]
   double gnc = 1;           // robust scale multiplier, halved every step down to 1 (graduated non-convexity)
+  ModelFit prior_fit;       // the nearest plausible shape (model -> canonical frame), base level
+  bool have_prior_fit = false;
 };
+
+// ------------------------------------------------------------- the prior
+// docs/method.md, "Shape prior".
+
+/// Length (mm) over which a contour supports the surface: a vertex at
+/// distance d from the nearest sample that counts has support
+/// s = exp(-d^2 / 2 l^2). The prior acts on it with min(1, prior_weight
+/// (1 - s)^2): not at all next to a contour, fully in a wide gap. Chosen by
+/// the leave-one-out study (docs/validation.md, "The anatomical prior"):
+/// with (1 - s) or everywhere, the prior cost shapes that are not glands
+/// 0.03-0.1 mm at 20 contours.
+constexpr double kPriorSupportMm = 6.0;
+/// Weight of an unsupported vertex in the projection onto the model (a
+/// supported one has 1 + this): the contours decide the plausible shape.
+constexpr double kPriorFitFloor = 0.02;
+/// The per-coordinate noise (mm) the projection onto the model allows, i.e.
+/// how strongly the Mahalanobis penalty holds the shape near the mean. The
+/// vertices of a smooth surface are strongly correlated, so they weigh like a
+/// few independent observations, not hundreds: 1 and 5 mm over-fitted the
+/// modes to the contours' side of the gland (leave-one-out, 5 and 10
+/// contours); 15 mm was best.
+constexpr double kPriorProjectionMm = 15.0;
+/// Steps of the robust similarity alignment that places the mean shape.
+constexpr int kPlaceSteps = 24;
+/// At most this many samples take part in the placement.
+constexpr int kPlaceSamples = 800;
+
+/// Distance from points to the nearest of a fixed point set, on a uniform
+/// grid; distances beyond `reach` are reported as `reach`.
+class NearestGrid {
+ public:
+  NearestGrid(const Points& P, const std::vector<Eigen::Index>& use, double reach) : P_(P), h_(reach) {
+    for (Eigen::Index q : use) cells_[key(P.row(q).transpose())].push_back(q);
+  }
+  double distance(const Eigen::Vector3d& x) const {
+    double best = h_ * h_;
+    const Eigen::Vector3i c = cell(x);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(pack(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (Eigen::Index q : it->second) best = std::min(best, (P_.row(q).transpose() - x).squaredNorm());
+        }
+    return std::sqrt(best);
+  }
+
+ private:
+  Eigen::Vector3i cell(const Eigen::Vector3d& x) const { return (x / h_).array().floor().cast<int>(); }
+  static long long pack(const Eigen::Vector3i& c) {
+    return (static_cast<long long>(c.x() + (1 << 20)) << 42) | (static_cast<long long>(c.y() + (1 << 20)) << 21) |
+           static_cast<long long>(c.z() + (1 << 20));
+  }
+  long long key(const Eigen::Vector3d& x) const { return pack(cell(x)); }
+  const Points& P_;
+  double h_;
+  std::unordered_map<long long, std::vector<Eigen::Index>> cells_;
+};
+
+/// The samples that count (data weight and set-aside weight > 0).
+std::vector<Eigen::Index> counting_samples(const Problem& pb) {
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index q = 0; q < pb.Q.rows(); ++q)
+    if (pb.data_weight(q) > 0 && pb.set_aside(q) >= 1) kept.push_back(q);
+  return kept;
+}
+
+/// M0 with a prior: the model's mean shape placed on the samples that count
+/// by a robust similarity alignment (point to closest surface point, Geman–
+/// McClure weights with a shrinking scale), starting from the model's
+/// orientation in the patient frame (the model frame's axes are world LPS),
+/// its mean size, and its centroid at the centre of the contours' extent.
+ModelFit place_prior(const Problem& pb, const ShapeModel& model, const FitOptions& o) {
+  std::vector<Eigen::Index> use_from = counting_samples(pb);
+  if (use_from.size() < 3) {
+    use_from.resize(static_cast<size_t>(pb.Q.rows()));
+    std::iota(use_from.begin(), use_from.end(), Eigen::Index{0});
+  }
+  const size_t stride = std::max<size_t>(1, use_from.size() / kPlaceSamples);
+  std::vector<Eigen::Index> use;
+  for (size_t k = 0; k < use_from.size(); k += stride) use.push_back(use_from[k]);
+  Points Qs(static_cast<Eigen::Index>(use.size()), 3);
+  double sigma = 0;
+  for (size_t k = 0; k < use.size(); ++k) Qs.row(static_cast<Eigen::Index>(k)) = pb.Q.row(use[k]);
+  for (double s : pb.contour_sigma) sigma = std::max(sigma, s);
+  ModelFit f;
+  f.b = Eigen::VectorXd::Zero(model.mode_count());
+  f.T.rotation = pb.R.transpose();  // world axes in the canonical frame
+  f.T.scale = 1;
+  // The frame's origin is the centre of the contours' extent.
+  const Eigen::Vector3d c_model = model.mean.colwise().mean().transpose();
+  f.T.translation = -(f.T.rotation * c_model);
+  QuadMesh M{f.T.apply(model.mean), model.F};
+  detail::Topology topo;
+  topo.adj = vertex_neighbors(M.F, static_cast<int>(M.V.rows()));
+  detail::Assignment asg;
+  detail::nearest_vertices_brute(M.V, Qs, asg.hint);
+  const double final_scale = std::max(o.robust_scale_mm, kRobustSigmas * sigma);
+  Points feet(Qs.rows(), 3);
+  Eigen::VectorXd w(Qs.rows());
+  for (int step = 0; step < kPlaceSteps; ++step) {
+    M.V = f.T.apply(model.mean);
+    detail::retriangulate(M, topo);
+    detail::assign(M, topo, Qs, asg);
+    const double scale = final_scale * std::max(1.0, 8.0 * std::pow(0.7, step));
+    for (Eigen::Index q = 0; q < Qs.rows(); ++q) {
+      const int t = asg.tri[static_cast<size_t>(q)];
+      const Eigen::Vector3d& b = asg.bary[static_cast<size_t>(q)];
+      Eigen::Vector3d foot = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) foot += b(k) * M.V.row(topo.T(t, k)).transpose();
+      feet.row(q) = foot.transpose();
+      const double u = (Qs.row(q).transpose() - foot).norm() / scale;
+      const double c = 1.0 / (1.0 + u * u);
+      w(q) = c * c;
+    }
+    if (!(w.sum() > 0)) break;
+    // The closest points, taken back to the model frame, should land on the
+    // samples: the new similarity maps the model onto the contours.
+    const Points P = f.T.inverse().apply(feet);
+    f.T = fit_similarity(P, Qs, w, true);
+  }
+  f.shape = f.T.apply(model.mean);
+  return f;
+}
+
+/// Catmull–Clark of a shape on the model's quads, as often as it takes to
+/// reach `vertices` (a refined level); empty if it never does.
+Points refined_prior(const ShapeModel& model, const Points& base, Eigen::Index vertices) {
+  QuadMesh q{base, model.F};
+  for (int k = 0; k < 4 && q.V.rows() < vertices; ++k) q = catmull_clark(q);
+  return q.V.rows() == vertices ? q.V : Points();
+}
 
 /// Weight of the internal energy (docs/method.md, "Objective"): lambda
 /// (1/mm) per unit normal_spring, chosen by the noise study
@@ -221,6 +359,20 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
   const double gamma = o.external_spring;
   const bool laplacian = o.smoothing == Smoothing::Laplacian;
   if (st.rho.size() != np) st.rho = Eigen::VectorXd::Ones(np);
+  // The shape prior (docs/method.md, "Shape prior"): at the model's
+  // resolution the nearest plausible shape is re-estimated every step; at a
+  // refined level it is the base level's, refined like the mesh.
+  const ShapeModel* prior = level >= 0 && o.prior_weight > 0 ? pb.prior : nullptr;
+  const bool prior_base = prior && nv == prior->vertices();
+  Points prior_target;
+  if (prior && !prior_base && st.have_prior_fit) prior_target = refined_prior(*prior, st.prior_fit.shape, nv);
+  if (prior && !prior_base && prior_target.rows() != nv) prior = nullptr;
+  std::unique_ptr<NearestGrid> support_grid;
+  Eigen::VectorXd support;
+  if (prior) {
+    support_grid = std::make_unique<NearestGrid>(pb.Q, counting_samples(pb), 3 * kPriorSupportMm);
+    support.resize(nv);
+  }
 
   if (o.observer && iteration_offset == 0 && !o.observer(level, 0, to_world(m, pb))) throw Cancelled();
   Points N(nv, 3), move(nv, 3);
@@ -288,6 +440,24 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
         for (int l = 0; l < 3; ++l) trip.emplace_back(idx[k], idx[l], w * g[k] * g[l]);
       }
     }
+    // The nearest plausible shape for this step (docs/method.md, "Shape
+    // prior"), and how far each vertex is from the contours.
+    Points prior_normals;
+    Eigen::VectorXd prior_rest;
+    if (prior) {
+      for (Eigen::Index i = 0; i < nv; ++i) {
+        const double dist = support_grid->distance(m.V.row(i).transpose());
+        support(i) = std::exp(-0.5 * dist * dist / (kPriorSupportMm * kPriorSupportMm));
+      }
+      if (prior_base) {
+        const Eigen::VectorXd fit_w = support.array() + kPriorFitFloor;
+        st.prior_fit = project_to_model(*prior, m.V, fit_w, kPriorProjectionMm, st.have_prior_fit ? &st.prior_fit : nullptr, 1);
+        st.have_prior_fit = true;
+        prior_target = st.prior_fit.shape;
+      }
+      prior_normals = vertex_normals(QuadMesh{prior_target, m.F});
+      prior_rest = (o.prior_weight * (1.0 - support.array()).square()).min(1.0).matrix();
+    }
     // Internal energy (Eqs. 1–2 as an energy): for every edge the V-spring
     // offset h_ij = (p_j - p_i).(n_i + n_j) / (1 + n_i.n_j) becomes
     // h_ij + d_j - d_i after the move; the membrane term is
@@ -311,6 +481,15 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
         trip.emplace_back(static_cast<int>(i), static_cast<int>(i), lambda1 * w);
         trip.emplace_back(static_cast<int>(i), j, -lambda1 * w * c);
         rhs(i) += lambda1 * w * h;
+        // With a prior, the membrane's rest state is the plausible shape's
+        // offset instead of 0: in the gaps the surface continues with the
+        // prior's curvature (not its position).
+        if (prior && !laplacian) {
+          const Eigen::Vector3d ep = (prior_target.row(j) - prior_target.row(i)).transpose();
+          const Eigen::Vector3d npi = prior_normals.row(i).transpose(), npj = prior_normals.row(j).transpose();
+          const double dp = 1.0 + npi.dot(npj);
+          if (dp > 0.2) rhs(i) -= lambda1 * w * prior_rest(i) * ep.dot(npi + npj) / dp;
+        }
       }
     }
     // A small diagonal keeps the system definite where nothing else pins a
@@ -436,6 +615,35 @@ QuadMesh cold_template(const Problem& pb, const FitOptions& o) {
   return place_on_frame(quad_sphere(template_resolution(o)), frame);
 }
 
+/// The base level's start, canonical frame, with st.asg.hint set for pb.Q:
+/// with a prior, M0 is its mean shape placed on the samples that count (and
+/// st's prior fit starts there); otherwise the template at the coarsest
+/// resolution (cold_template) fitted coarse to fine up to the base
+/// resolution (the warm-up, level -1). iter_total (if not null) counts the
+/// warm-up's steps.
+QuadMesh cold_start(const Problem& pb, SolveState& st, const FitOptions& o, bool robust, double stiffness, int* iter_total) {
+  QuadMesh m;
+  if (pb.prior) {
+    st.prior_fit = place_prior(pb, *pb.prior, o);
+    st.have_prior_fit = true;
+    // The warm-up starts from the placed mean at the coarsest resolution:
+    // Catmull–Clark keeps the coarse vertices first, so the first vertices
+    // of the base mesh are the coarse template's.
+    m = quad_sphere(template_resolution(o));
+    m.V = st.prior_fit.shape.topRows(m.V.rows());
+  } else {
+    m = cold_template(pb, o);
+  }
+  detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
+  for (int r = template_resolution(o); r < o.resolution; r *= 2) {
+    const LevelStats w = solve_level(m, pb, st, o, robust, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1,
+                                     iter_total ? *iter_total : 1, stiffness);
+    if (iter_total) *iter_total += w.iterations;
+    m = catmull_clark(m);  // keeps the old vertices first: the nearest-vertex hints stay valid
+  }
+  return m;
+}
+
 /// Where two contours cross and contradict each other by more than their
 /// uncertainties allow, the fitted surface may have sided with the wrong
 /// one (a smooth bulge costs the V-spring little). Let the neighbours
@@ -468,12 +676,7 @@ bool judge_conflicts(const QuadMesh& m, Problem& pb, SolveState& st, const FitOp
     SolveState sj = st;
     sj.gnc = kRobustStartFactor;
     sj.rho.setOnes();
-    QuadMesh mj = cold_template(without, o);
-    detail::nearest_vertices_brute(mj.V, pb.Q, sj.asg.hint);
-    for (int r = template_resolution(o); r < o.resolution; r *= 2) {
-      solve_level(mj, without, sj, o, true, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1, 1);
-      mj = catmull_clark(mj);
-    }
+    QuadMesh mj = cold_start(without, sj, o, true, 1.0, nullptr);
     solve_level(mj, without, sj, o, true, 10 * o.tolerance_mm, kJudgeSteps, 0, 1);
     Eigen::VectorXd rj, dj;
     Points nj;
@@ -557,6 +760,15 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
   FitResult res;
   FitReport& rep = res.report;
   rep.warnings = pb.warnings;
+  if (o.prior && o.prior->resolution == o.resolution) pb.prior = o.prior.get();
+  else if (o.prior)
+    rep.warnings.push_back("the shape prior was not used: it is built for template resolution " +
+                           std::to_string(o.prior->resolution) + ", the fit's is " + std::to_string(o.resolution));
+  // A warm start from a mesh of other connectivity than the model's cannot
+  // use the model's correspondence: start cold.
+  if (pb.prior && warm_world &&
+      (warm_world->F.rows() != pb.prior->F.rows() || (warm_world->F.array() != pb.prior->F.array()).any()))
+    warm_world = nullptr;
   rep.contour_points = static_cast<int>(pb.Q.rows());
   rep.contour_uncertainty_mm = pb.contour_sigma;
   SolveState st;
@@ -576,15 +788,9 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
       detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
     } else {
       // Coarse-to-fine warm-up: fit the template at n / 2^k first and prolong
-      // by Catmull–Clark, whose connectivity at 2n is that of the n-template.
-      m = cold_template(pb, o);
-      detail::nearest_vertices_brute(m.V, pb.Q, st.asg.hint);
-      for (int r = template_resolution(o); r < o.resolution; r *= 2) {
-        LevelStats w = solve_level(m, pb, st, o, o.robust, 10 * o.tolerance_mm, std::min(o.max_iterations, kWarmUpSteps), -1,
-                                   iter_total, stiffness);
-        iter_total += w.iterations;
-        m = catmull_clark(m);  // keeps the old vertices first: the nearest-vertex hints stay valid
-      }
+      // by Catmull–Clark, whose connectivity at 2n is that of the n-template;
+      // or, with a prior, its placed mean shape.
+      m = cold_start(pb, st, o, o.robust, stiffness, &iter_total);
     }
     LevelStats b = solve_level(m, pb, st, o, o.robust, o.tolerance_mm, o.max_iterations, 0, iter_total, stiffness);
     iter_total += b.iterations;
@@ -671,6 +877,12 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
                              "-" + std::to_string(c.last_point + 1) + ") counts less there, contour " + std::to_string(other) +
                              " and its neighbours agree");
     }
+  }
+  if (pb.prior && st.have_prior_fit) {
+    rep.prior_used = true;
+    rep.prior_scale = st.prior_fit.T.scale;
+    for (Eigen::Index k = 0; k < st.prior_fit.b.size(); ++k)
+      rep.prior_mode_sd.push_back(st.prior_fit.b(k) / std::sqrt(pb.prior->variances(k)));
   }
   res.mesh = to_world(m, pb);
   rep.fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -780,6 +992,17 @@ Points resample_polyline(const Points& points, bool closed, double spacing_mm) {
   }
   if (!closed) out.row(out_n - 1) = points.row(n - 1);
   return out;
+}
+
+QuadMesh base_template(int resolution) {
+  FitOptions o;
+  o.resolution = resolution;
+  QuadMesh m = quad_sphere(template_resolution(o));
+  for (int r = template_resolution(o); r < resolution; r *= 2) {
+    m = catmull_clark(m);
+    m.V.rowwise().normalize();
+  }
+  return m;
 }
 
 FitResult fit_contours(const std::vector<Contour>& contours, const FitOptions& options) {

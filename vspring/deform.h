@@ -5,6 +5,7 @@
 #pragma once
 
 #include "vspring/mesh.h"
+#include "vspring/shape_model.h"
 
 #include <functional>
 #include <limits>
@@ -56,6 +57,15 @@ struct FitOptions {
   bool robust = true;               ///< down-weight, point by point, contour stretches that disagree with their neighbours
   double robust_scale_mm = 2.0;     ///< least robust scale (mm): a point's weight falls off beyond max(this, 3 sigma)
   double consensus_window_mm = 15;  ///< crossings of two contours further apart than this are not compared (conflicts)
+  /// Anatomical prior (docs/method.md, "Shape prior"): the fit starts from
+  /// the model's mean placed on the contours (instead of the ellipsoid), and
+  /// a term pulls the surface toward the nearest plausible shape where no
+  /// contour is near. Null: no prior. Used only when the model's resolution
+  /// is the fit's (otherwise the report warns and the fit runs without it).
+  /// The model's frame is the patient's (world LPS axes): contours must be
+  /// in patient coordinates.
+  std::shared_ptr<const ShapeModel> prior;
+  double prior_weight = 1.0;        ///< strength of the prior term (0 = only the mean as start shape)
   /// Called once with (first level, 0, the placed template M0) before the
   /// first iteration, then with (level, iteration, current mesh) after every
   /// iteration (iterations counted across levels), world mm; return false
@@ -92,6 +102,11 @@ struct FitReport {
   std::vector<Conflict> conflicts;    ///< largest gap first
   std::vector<std::vector<double>> point_weights;  ///< per input contour, per drawn point: robust weight in [0, 1]
   bool warm_started = false;          ///< started from a previous result (Solver only)
+  bool prior_used = false;            ///< the shape prior took part (FitOptions::prior)
+  /// Fitted mode coefficients of the prior, in standard deviations of each
+  /// mode (b_k / sqrt(variance_k)), largest mode first; empty without prior.
+  std::vector<double> prior_mode_sd;
+  double prior_scale = 0;             ///< size of the fitted prior shape relative to the model's mean size
   std::vector<std::string> warnings;  ///< e.g. contours cover only part of the shape
 };
 
@@ -147,6 +162,12 @@ class Solver {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+/// The unit quad sphere with the vertex order of a fit's base mesh at this
+/// resolution (the template at the warm-up's coarsest resolution refined by
+/// Catmull–Clark up to `resolution`, its vertices put back on the sphere):
+/// the connectivity FitResult::base_mesh has, and a ShapeModel must have.
+QuadMesh base_template(int resolution);
 
 /// Distance from each point (#P by 3, world mm) to a closed triangle mesh,
 /// by local search from the nearest vertex; exact for points whose nearest

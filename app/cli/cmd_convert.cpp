@@ -12,6 +12,7 @@
 // dropped, with a warning. Prints one summary line.
 #include "app/cli/commands.h"
 
+#include "core/text.h"
 #include "io/atomic_file.h"
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
@@ -36,12 +37,6 @@ struct ConvertArgs {
   bool ras = false;
 };
 
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
 /// The kind a file name says; FileError for an unknown extension.
 Kind kind_of(const std::string& path) {
   if (io::is_markups_path(path)) return Kind::Markups;
@@ -56,11 +51,6 @@ long count_points(const Session& s) {
   long n = 0;
   for (const Contour& c : s.contours) n += static_cast<long>(c.points.size());
   return n;
-}
-
-void flip_xy(vspring::Points& V) {
-  V.col(0) = -V.col(0);
-  V.col(1) = -V.col(1);
 }
 
 int convert_contours(const ConvertArgs& a, Kind out_kind) {
@@ -89,7 +79,7 @@ int convert_mesh(const ConvertArgs& a) {
   const io::Space out_space = a.ras ? io::Space::RAS : io::Space::LPS;
   vspring::TriMesh mesh = io::read_mesh(a.in);
   const io::Space in_space = io::read_mesh_space(a.in).value_or(io::Space::LPS);  // Slicer's default
-  if (in_space != out_space) flip_xy(mesh.V);  // LPS <-> RAS: the same flip both ways
+  if (in_space != out_space) flip_lps_ras(mesh.V);  // LPS <-> RAS: the same flip both ways (core/world_frame.h)
   const std::string header = "trusmesh " + version() + " convert from " + std::filesystem::path(a.in).filename().string();
   io::write_mesh(a.out, mesh, io::header_with_space(header, out_space));
   std::cout << "convert: " << mesh.F.rows() << " triangles, " << mesh.V.rows() << " vertices (" << io::space_name(in_space)

@@ -32,6 +32,7 @@
 #include "io/mesh_io.h"
 #include "io/session_image.h"
 #include "io/session_json.h"
+#include "io/shape_model_io.h"
 #include "vspring/deform.h"
 #include "vspring/errors.h"
 
@@ -58,7 +59,22 @@ struct FitArgs {
   CLI::Option* resolution_opt = nullptr;
   CLI::Option* levels_opt = nullptr;
   CLI::Option* uncertainty_opt = nullptr;
+  std::string prior;  // none | shipped | a model file; empty: the session's setting
+  double prior_weight = 1.0;
+  CLI::Option* prior_weight_opt = nullptr;
 };
+
+/// The shape prior that --prior names, and how the report names it.
+std::pair<std::shared_ptr<const vspring::ShapeModel>, std::string> load_prior(const std::string& arg) {
+  if (arg == "none") return {nullptr, "none"};
+  if (arg == "shipped") {
+    const auto p = io::shipped_prior();
+    if (!p) return {nullptr, "none (this build has no shipped model)"};
+    return {p, io::shipped_shape_model_label()};
+  }
+  auto f = std::make_shared<const io::ShapeModelFile>(io::read_shape_model(arg));
+  return {std::shared_ptr<const vspring::ShapeModel>(f, &f->model), arg};
+}
 
 long count_points(const Session& s) {
   long n = 0;
@@ -109,7 +125,7 @@ nlohmann::ordered_json conflicts_json(const std::vector<vspring::Conflict>& conf
 }
 
 nlohmann::ordered_json report_json(const FitArgs& a, const Session& s, const vspring::FitOptions& options,
-                                   const vspring::FitResult& r, const MeshCheck& check) {
+                                   const vspring::FitResult& r, const MeshCheck& check, const std::string& prior_name) {
   nlohmann::ordered_json j;
   j["quads"] = r.mesh.F.rows();
   j["triangles"] = 2 * r.mesh.F.rows();  // the shorter-diagonal triangulation (STL, checks)
@@ -143,7 +159,16 @@ nlohmann::ordered_json report_json(const FitArgs& a, const Session& s, const vsp
   j["contour_weights"] = r.report.contour_weights;
   j["conflicts"] = conflicts_json(r.report.conflicts);
   j["warnings"] = r.report.warnings;
-  j["options"] = nlohmann::ordered_json::parse(io::serialize_fit_options(options));
+  nlohmann::ordered_json prior;
+  prior["model"] = prior_name;
+  prior["weight"] = options.prior_weight;
+  prior["used"] = r.report.prior_used;
+  prior["scale"] = r.report.prior_scale;
+  prior["mode_sd"] = r.report.prior_mode_sd;  // fitted coefficients, in standard deviations of each mode
+  j["prior"] = prior;
+  vspring::FitOptions shown = options;
+  shown.prior = nullptr;  // named in "prior" above (a model file is not a session setting)
+  j["options"] = nlohmann::ordered_json::parse(io::serialize_fit_options(shown));
   j["options"]["uncertainty_mm"] = options.uncertainty_mm;  // not part of a session's "fit" (the session's default is top level)
   j["session"] = a.session;
   j["output"] = a.output;
@@ -167,6 +192,16 @@ int run_fit(const FitArgs& a) {
   if (a.uncertainty_opt->count()) session.uncertainty_mm = a.uncertainty_mm;
   if (session.uncertainty_mm) options.uncertainty_mm = *session.uncertainty_mm;
 
+  std::string prior_name;
+  if (a.prior.empty()) {
+    prior_name = options.prior ? io::shipped_shape_model_label() + ", from the session" : "none";
+  } else {
+    auto [prior, name] = load_prior(a.prior);
+    options.prior = prior;
+    prior_name = name;
+  }
+  if (a.prior_weight_opt->count()) options.prior_weight = a.prior_weight;
+
   vspring::FitResult result;
   try {
     result = vspring::fit_contours(to_fit_input(session), options);
@@ -177,7 +212,7 @@ int run_fit(const FitArgs& a) {
   // Written only now, after a successful fit, and atomically.
   io::write_mesh(a.output, result.mesh, io::header_with_space("trusmesh " + version() + ", world LPS mm", io::Space::LPS));
   if (!a.report.empty())
-    io::write_text_atomically(a.report, report_json(a, session, options, result, check).dump(2) + "\n");
+    io::write_text_atomically(a.report, report_json(a, session, options, result, check, prior_name).dump(2) + "\n");
 
   if (!loaded.image.message.empty()) std::cerr << "warning: " << a.session << ": " << loaded.image.message << "\n";
   for (const std::string& w : result.report.warnings) std::cerr << "warning: " << w << "\n";
@@ -213,6 +248,14 @@ Command add_fit_command(CLI::App& parent) {
                 return "must be a number of mm >= 0, got '" + text + "'";
               },
               "", "uncertainty"));
+  sub->add_option("--prior", args->prior,
+                  "Anatomical prior: 'shipped' (the statistical shape model of 16 real glands built in), 'none', or a model "
+                  "file (trusmesh prior build); default: the session's \"fit\".\"prior\" (absent: none)")
+      ->type_name("MODEL");
+  args->prior_weight_opt =
+      sub->add_option("--prior-weight", args->prior_weight,
+                      "Strength of the prior where no contour is near (default: the session's, else 1; 0 = mean shape as start only)")
+          ->check(CLI::Range(0.0, 100.0));
   sub->add_option("--report", args->report, "Also write a JSON report of the fit to this file");
   sub->footer("Exit status: 0 done, 1 the surface failed its check, 2 bad input.");
   return {sub, [args] { return run_fit(*args); }};

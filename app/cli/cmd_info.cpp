@@ -11,6 +11,7 @@
 // gather function: see describe() below.
 #include "app/cli/commands.h"
 
+#include "core/text.h"
 #include "core/volume.h"
 #include "io/atomic_file.h"
 #include "io/dicom_series.h"
@@ -53,13 +54,8 @@ struct ImageInfo {
   bool listing_only = false;  ///< several series and none chosen: only the list is printed
 };
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
 std::string format_name(const std::string& path) {
-  const std::string name = lower(fs::path(path).filename().string());
+  const std::string name = to_lower(fs::path(path).filename().string());
   auto ends = [&](const char* e) {
     const std::string t(e);
     return name.size() >= t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0;

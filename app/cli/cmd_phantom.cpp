@@ -5,7 +5,8 @@
 //   DIR/truth.stl         the true surface (world LPS mm, watertight)
 //   DIR/truth-label.nrrd  the true region on the volume's grid (0/1)
 //   DIR/session.json      a demo session: partial contours drawn only where
-//                         the boundary is visible, image "volume.mha" + SHA-256
+//                         the boundary is visible, image "volume.mha" + SHA-256,
+//                         the phantom's metadata (io/phantom_metadata_json.h)
 // and prints one summary line. Every file is written atomically.
 #include "app/cli/commands.h"
 
@@ -13,6 +14,7 @@
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
+#include "io/phantom_metadata_json.h"
 #include "io/session_json.h"
 #include "vspring/validate.h"
 
@@ -70,6 +72,7 @@ Command add_phantom_command(CLI::App& parent) {
             Session s = ph.session;
             s.image->path = "volume.mha";
             s.image->sha256 = io::sha256_file(volume);
+            io::set_phantom_metadata(s, ph.metadata);
             io::write_session(session, s);
 
             const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -36,6 +36,7 @@ Command add_eval_command(CLI::App& parent);   ///< `trusmesh eval TRUTH MESH [--
 Command add_study_command(CLI::App& parent);  ///< `trusmesh study --truth T ... -o DIR`
 Command add_convert_command(CLI::App& parent); ///< `trusmesh convert IN OUT [--ras]` (session <-> markups, meshes)
 Command add_phantom_command(CLI::App& parent); ///< `trusmesh phantom -o DIR [--seed S] [--spacing MM]` (synthetic TRUS + truth)
+Command add_prior_command(CLI::App& parent);   ///< `trusmesh prior build|info|validate` (the anatomical shape prior)
 Command add_info_command(CLI::App& parent);    ///< `trusmesh info IMAGE [--json]` (dimensions, geometry, pixel type, range)
 
 /// "0.1.0" (the project version).

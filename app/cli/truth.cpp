@@ -1,5 +1,6 @@
 // app/cli/truth.cpp — reading a truth surface from a mesh or a label map.
 #include "app/cli/truth.h"
+#include "core/text.h"
 
 #include "io/atomic_file.h"
 #include "io/label_surface.h"
@@ -11,21 +12,9 @@
 #include <filesystem>
 
 namespace trusmesh::cli {
-namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
-}  // namespace
 
 bool is_label_path(const std::string& path) {
-  const std::string p = lower(path);
+  const std::string p = to_lower(path);
   for (const char* e : {".nii", ".nii.gz", ".mha", ".mhd", ".nrrd", ".nhdr"})
     if (ends_with(p, e)) return true;
   return false;
@@ -43,7 +32,7 @@ vspring::TriMesh read_truth(const std::string& path, double label_sigma_mm, bool
 
 std::string truth_name(const std::string& path) {
   std::string name = std::filesystem::path(path).filename().string();
-  const std::string l = lower(name);
+  const std::string l = to_lower(name);
   for (const char* e : {".nii.gz", ".nii", ".mha", ".mhd", ".nrrd", ".nhdr", ".stl", ".obj", ".ply", ".vtp"})
     if (ends_with(l, e)) return name.substr(0, name.size() - std::string(e).size());
   return name;

@@ -1,5 +1,7 @@
 # trusmesh-studio: the Qt5 + VTK (QVTKOpenGLNativeWidget) workstation.
 # trusmesh_reslice: VTK only (no Qt), so its tests run headless.
+# trusmesh_studio_model (model/CMakeLists.txt, added by app/): the Qt-free
+# models (the document, the export jobs), tested headless.
 # trusmesh_studio: everything but main(), linked by the GUI tests.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Concurrent)
 # Debian's VTK 9.1 exports VTK::mpi linking MPI::MPI_C; nothing here uses
@@ -18,7 +20,6 @@ target_link_libraries(trusmesh_reslice PUBLIC trusmesh_core VTK::CommonCore VTK:
 add_library(trusmesh_studio STATIC
   benchmark.cpp
   contour_panel.cpp
-  document.cpp
   fit_benchmark.cpp
   fit_overlays.cpp
   fit_panel.cpp
@@ -36,7 +37,7 @@ add_library(trusmesh_studio STATIC
 )
 set_target_properties(trusmesh_studio PROPERTIES AUTOMOC ON)
 target_compile_definitions(trusmesh_studio PRIVATE TRUSMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-target_link_libraries(trusmesh_studio PUBLIC trusmesh_reslice trusmesh_io trusmesh_core
+target_link_libraries(trusmesh_studio PUBLIC trusmesh_studio_model trusmesh_reslice trusmesh_io trusmesh_core
   Qt5::Widgets Qt5::Concurrent ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS trusmesh_studio MODULES ${VTK_LIBRARIES})
 

@@ -16,13 +16,11 @@
 // a refused, failed or cancelled export leaves the disk as it was.
 // The menu actions open dialogs; the public functions below are what they
 // call once the user has chosen (tests and the command line call them too).
+// The rules and the jobs are Qt-free (app/studio/model/export_jobs.h); this
+// class keeps the dialogs, the actions and the worker thread's watcher.
 #pragma once
 
-#include "core/mesh_check.h"
-#include "core/session.h"
-#include "core/voxelize.h"
-#include "io/space.h"
-#include "vspring/mesh.h"
+#include "app/studio/model/export_jobs.h"
 
 #include <QFutureWatcher>
 #include <QObject>
@@ -42,56 +40,8 @@ namespace trusmesh::studio {
 
 class MainWindow;
 
-// ---- the parts without Qt (tested directly) -----------------------------------
-
-/// How the mesh is exported.
-struct MeshExportOptions {
-  int levels = 1;                    ///< Catmull–Clark levels of the exported surface (0..3)
-  io::Space space = io::Space::LPS;  ///< coordinates written in LPS (DICOM/ITK) or RAS (Slicer's frame)
-};
-
-/// Why a surface with this check may not be exported ("" if it may): the
-/// `trusmesh check` criteria, e.g. "the surface is not watertight (12
-/// boundary edges, 0 non-manifold edges, Euler characteristic 1)" or "the
-/// surface intersects itself (3 pairs of triangles)".
-std::string export_refusal(const MeshCheck& check);
-
-/// The mesh with its coordinates in `space` (RAS: x and y negated, a
-/// rotation, so the faces stay outward).
-vspring::QuadMesh mesh_in_space(const vspring::QuadMesh& mesh, io::Space space);
-
-/// The header/comment of an exported mesh: "trusmesh studio VERSION, world
-/// RAS mm, SPACE=RAS" (see io::header_with_space).
-std::string export_header(io::Space space);
-
-/// What one export job did (run off the GUI thread; never throws).
-struct ExportJobResult {
-  bool ok = false;
-  bool cancelled = false;
-  bool refused = false;        ///< the surface failed its check: nothing written
-  std::string message;         ///< the error or refusal, or a summary of what was written
-  MeshCheck check;             ///< of the exported surface (if fitted)
-  long labelled_voxels = 0;    ///< label map: voxels inside
-};
-
-/// Called with progress in [0, 1]; return false to cancel.
-using JobProgress = std::function<bool(double fraction)>;
-
-/// Fits the session's contours with its fit options at `options.levels`
-/// (vspring::fit_contours, as `trusmesh fit --levels`), checks the surface
-/// and, if it passes, writes it to `path` (format by extension). `fitted`,
-/// if given, is that fit already made (the live fit's final surface, when
-/// its contours, settings and level are the session's): it is used as is.
-ExportJobResult export_mesh_job(const Session& session, const MeshExportOptions& options, const std::string& path,
-                                const JobProgress& progress = {},
-                                const std::optional<vspring::QuadMesh>& fitted = std::nullopt);
-
-/// Fits as above at the session's levels (or takes `fitted`), checks the
-/// surface and writes the enclosed voxels of `grid` (1 inside, 0 outside;
-/// uint8) to `path` (.nrrd, .nii, .nii.gz) with the grid's geometry.
-ExportJobResult export_label_job(const Session& session, const VoxelGrid& grid, const std::string& path,
-                                 const JobProgress& progress = {},
-                                 const std::optional<vspring::QuadMesh>& fitted = std::nullopt);
+// The parts without Qt (refusal rules, space conversion, the jobs) are in
+// app/studio/model/export_jobs.h, tested headless.
 
 // ---- the studio's actions -------------------------------------------------------
 

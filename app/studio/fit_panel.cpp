@@ -2,6 +2,7 @@
 
 #include "app/studio/fit_overlays.h"
 #include "app/studio/fit_worker.h"
+#include "io/shape_model_io.h"
 
 #include <QCheckBox>
 #include <QDoubleSpinBox>
@@ -89,6 +90,22 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   sf->addRow(tr("Normal spring"), normal_);
   sf->addRow(tr("Tangential spring"), tangential_);
   sf->addRow(tr("External spring"), external_);
+  prior_ = new QCheckBox(tr("Shape model"), settings);
+  prior_->setObjectName("fitPrior");
+  prior_->setToolTip(tr("Anatomical prior: start from the mean prostate placed on the contours, and continue the surface "
+                        "with the nearest plausible gland's shape where no contour is near (contours always win where "
+                        "they are drawn). Built from 16 MSD glands (CC-BY-SA 4.0)."));
+  prior_->setEnabled(io::shipped_prior() != nullptr);
+  prior_weight_ = new QDoubleSpinBox(settings);
+  prior_weight_->setObjectName("fitPriorWeight");
+  prior_weight_->setRange(0.0, 10.0);
+  prior_weight_->setSingleStep(0.25);
+  prior_weight_->setDecimals(2);
+  prior_weight_->setKeyboardTracking(false);
+  prior_weight_->setToolTip(tr("Strength of the prior in the gaps between contours (0: the mean shape only starts the fit)"));
+  // Two rows, so that the dock stays narrow.
+  sf->addRow(tr("Prior"), prior_);
+  sf->addRow(tr("Prior weight"), prior_weight_);
   uncertainty_ = new QDoubleSpinBox(settings);
   uncertainty_->setObjectName("fitUncertainty");
   uncertainty_->setRange(0.0, kMaxUncertaintyMm);
@@ -215,8 +232,9 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   layout->addStretch();
 
   for (QSpinBox* s : {resolution_, levels_}) connect(s, qOverload<int>(&QSpinBox::valueChanged), this, &FitPanel::edited);
-  for (QDoubleSpinBox* s : {normal_, tangential_, external_})
+  for (QDoubleSpinBox* s : {normal_, tangential_, external_, prior_weight_})
     connect(s, qOverload<double>(&QDoubleSpinBox::valueChanged), this, &FitPanel::edited);
+  connect(prior_, &QCheckBox::toggled, this, &FitPanel::edited);
   connect(uncertainty_, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this](double mm) {
     if (!syncing_) emit uncertaintyEdited(mm);
   });
@@ -237,6 +255,8 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
     o.normal_spring = d.normal_spring;
     o.tangential_spring = d.tangential_spring;
     o.external_spring = d.external_spring;
+    o.prior = d.prior;
+    o.prior_weight = d.prior_weight;
     setSettings(o);
     emit defaultsRequested(o);
   });
@@ -274,6 +294,9 @@ void FitPanel::setSettings(const vspring::FitOptions& o) {
   normal_->setValue(o.normal_spring);
   tangential_->setValue(o.tangential_spring);
   external_->setValue(o.external_spring);
+  prior_->setChecked(o.prior != nullptr);
+  prior_weight_->setValue(o.prior_weight);
+  prior_weight_->setEnabled(o.prior != nullptr);
   quads_->setText(tr("%1 quads").arg(quads_for(o.resolution, o.levels)));
   syncing_ = false;
 }
@@ -286,12 +309,15 @@ vspring::FitOptions FitPanel::settings(const vspring::FitOptions& base) const {
   o.normal_spring = normal_->value();
   o.tangential_spring = tangential_->value();
   o.external_spring = external_->value();
+  o.prior = prior_->isChecked() ? io::shipped_prior() : nullptr;
+  o.prior_weight = prior_weight_->value();
   return o;
 }
 
 void FitPanel::edited() {
   if (syncing_) return;
   const vspring::FitOptions o = settings(shown_);
+  prior_weight_->setEnabled(o.prior != nullptr);
   quads_->setText(tr("%1 quads").arg(quads_for(o.resolution, o.levels)));
   emit settingsEdited(o);
 }

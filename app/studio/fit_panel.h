@@ -1,6 +1,7 @@
 // app/studio/fit_panel.h — the Fit panel (docked below the contour panel):
 //   - fit settings: resolution, refinement levels, the spring balance
-//     (normal, tangential, external), the session's default contour
+//     (normal, tangential, external), the anatomical prior (the shipped
+//     shape model: on/off and its weight), the session's default contour
 //     uncertainty sigma (mm; unset: the hand-drawn default), Defaults. Edits
 //     go to the session (settingsEdited -> SessionModel::setFitOptions,
 //     uncertaintyEdited -> SessionModel::setUncertainty: undoable, saved in
@@ -76,6 +77,9 @@ class FitPanel : public QWidget {
   QDoubleSpinBox* normalSpin() const { return normal_; }
   QDoubleSpinBox* tangentialSpin() const { return tangential_; }
   QDoubleSpinBox* externalSpin() const { return external_; }
+  /// The anatomical prior (the shipped shape model) on or off, and its weight.
+  QCheckBox* priorCheck() const { return prior_; }
+  QDoubleSpinBox* priorWeightSpin() const { return prior_weight_; }
   QDoubleSpinBox* uncertaintySpin() const { return uncertainty_; }
   /// "hand-drawn default" while the session states no default sigma.
   QLabel* uncertaintyNote() const { return uncertainty_note_; }
@@ -133,6 +137,8 @@ class FitPanel : public QWidget {
   QDoubleSpinBox* normal_;
   QDoubleSpinBox* tangential_;
   QDoubleSpinBox* external_;
+  QCheckBox* prior_;
+  QDoubleSpinBox* prior_weight_;
   QDoubleSpinBox* uncertainty_;
   QLabel* uncertainty_note_;
   QLabel* quads_;

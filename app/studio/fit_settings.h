@@ -10,14 +10,15 @@
 namespace trusmesh::studio {
 
 /// Whether two FitOptions agree in every field a fit uses (smoothing and all
-/// numbers, the default uncertainty included; the observer is ignored).
+/// numbers, the default uncertainty and the shape prior (by model pointer)
+/// included; the observer is ignored).
 inline bool same_fit_settings(const vspring::FitOptions& a, const vspring::FitOptions& b) {
   return a.smoothing == b.smoothing && a.resolution == b.resolution && a.levels == b.levels &&
          a.normal_spring == b.normal_spring && a.tangential_spring == b.tangential_spring &&
          a.external_spring == b.external_spring && a.sample_spacing_mm == b.sample_spacing_mm &&
          a.tolerance_mm == b.tolerance_mm && a.max_iterations == b.max_iterations && a.robust == b.robust &&
          a.robust_scale_mm == b.robust_scale_mm && a.consensus_window_mm == b.consensus_window_mm &&
-         a.uncertainty_mm == b.uncertainty_mm;
+         a.uncertainty_mm == b.uncertainty_mm && a.prior == b.prior && a.prior_weight == b.prior_weight;
 }
 
 /// Whether two contour sets are the same fit input (order, ids, closedness,

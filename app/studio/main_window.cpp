@@ -177,14 +177,13 @@ void MainWindow::buildActions() {
     if (maybeDiscard()) openDefault();
   });
   makeAction("save", tr("&Save Session"), QKeySequence::Save, [this] {
-    if (session_path_.isEmpty())
+    if (doc_.session_path().empty())
       action("saveAs")->trigger();
     else
-      saveSession(session_path_);
+      saveSession(sessionPath());
   });
   makeAction("saveAs", tr("Save Session &As..."), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S), [this] {
-    QString start = session_path_;
-    if (start.isEmpty() && !image_path_.isEmpty()) start = QFileInfo(image_path_).absolutePath() + "/session.json";
+    const QString start = QString::fromStdString(doc_.save_as_start());
     const QString p = QFileDialog::getSaveFileName(this, tr("Save session"), start, tr("Sessions (*.json)"));
     if (!p.isEmpty()) saveSession(p.endsWith(".json") ? p : p + ".json");
   });
@@ -216,7 +215,7 @@ void MainWindow::buildActions() {
       ->setToolTip(tr("Next plane (N): the slice through the least-supported part of the fitted surface, crossing it"));
   makeAction("autoWL", tr("A&uto Window/Level"), QKeySequence(Qt::CTRL | Qt::Key_J),
              [this] { coord_.setWindowLevel(slice_->autoWindowLevel()); });
-  makeAction("resetWL", tr("Reset Window/&Level"), QKeySequence(), [this] { coord_.setWindowLevel(initial_wl_); });
+  makeAction("resetWL", tr("Reset Window/&Level"), QKeySequence(), [this] { coord_.setWindowLevel(doc_.initial_window_level()); });
 
   // Drawing
   QAction* finish = makeAction("finish", tr("&Finish Contour"), QKeySequence(Qt::Key_Return), [this] { slice_->finishStroke(false); });
@@ -331,12 +330,8 @@ void MainWindow::startLoad(const QString& what, std::function<LoadedImage(const 
 }
 
 void MainWindow::setVolume(std::shared_ptr<const Volume> v, const std::optional<Display>& display) {
-  WindowLevel wl = volume_window_level(*v);
-  if (display) {
-    wl.window = display->window;
-    wl.level = display->level;
-  }
-  initial_wl_ = wl;
+  const WindowLevel wl = opening_window_level(*v, display);
+  doc_.set_initial_window_level(wl);
   coord_.setVolume(std::move(v));
   coord_.setWindowLevel(wl);
   slice_->fitToVolume();
@@ -350,9 +345,7 @@ void MainWindow::openImage(const QString& path) {
               Session s;
               model_.reset(s);
               setVolume(r.volume, std::nullopt);
-              image_path_ = QString::fromStdString(r.path);
-              image_sha_ = QString::fromStdString(r.sha256);
-              session_path_.clear();
+              doc_.image_opened(r);
               addRecent(QFileInfo(path).absoluteFilePath());
               updateTitle();
               statusBar()->showMessage(tr("Opened %1").arg(path), 4000);
@@ -360,46 +353,38 @@ void MainWindow::openImage(const QString& path) {
 }
 
 void MainWindow::openSession(const QString& path, const QString& image_override) {
-  Session s;
+  SessionToOpen open;
   try {
-    s = io::read_session(path.toStdString());
+    open = read_session_to_open(path.toStdString(), image_override.toStdString());
   } catch (const std::exception& e) {
     showError(QString::fromUtf8(e.what()));
     emit loaded(false);
     return;
   }
-  const QString abs = QFileInfo(path).absoluteFilePath();
-  auto finish = [this, abs](Session session, const QString& image, const QString& sha) {
-    const std::optional<Display> display = session.display;
-    if (display) {
-      WindowLevel wl{display->window, display->level};
-      initial_wl_ = wl;
+  auto finish = [this](const SessionToOpen& o, const std::string& image, const std::string& sha) {
+    if (const std::optional<Display>& display = o.session.display) {
+      const WindowLevel wl{display->window, display->level};
+      doc_.set_initial_window_level(wl);
       coord_.setWindowLevel(wl);
     }
-    model_.reset(std::move(session));
-    session_path_ = abs;
-    image_path_ = image;
-    image_sha_ = sha;
-    addRecent(abs);
+    model_.reset(o.session);
+    doc_.session_opened(o.path, image, sha);
+    addRecent(sessionPath());
     updateTitle();
-    statusBar()->showMessage(tr("Opened %1").arg(abs), 4000);
+    statusBar()->showMessage(tr("Opened %1").arg(sessionPath()), 4000);
   };
-  if (!s.image && image_override.isEmpty()) {  // contours only: keep the current image
-    finish(std::move(s), image_path_, image_sha_);
+  if (open.image.empty()) {  // contours only: keep the current image
+    finish(open, doc_.image_path(), doc_.image_sha256());
     emit loaded(true);
     return;
   }
-  const std::string image = image_override.isEmpty() ? resolve_image_path(abs.toStdString(), s.image->path)
-                                                     : QFileInfo(image_override).absoluteFilePath().toStdString();
-  const std::string expected = image_override.isEmpty() ? s.image->sha256 : std::string();
+  const std::string image = open.image;
   startLoad(QString::fromStdString(image), [image](const io::Progress& pr) { return load_image(image, pr); },
-            [this, s, expected, finish, abs](LoadedImage& r) mutable {
-              if (!expected.empty() && expected != r.sha256)
-                showWarning(tr("%1: the image has changed since the session %2 was saved (SHA-256 differs); "
-                               "the contours may not match it.")
-                                .arg(QString::fromStdString(r.path), abs));
-              setVolume(r.volume, s.display);
-              finish(std::move(s), QString::fromStdString(r.path), QString::fromStdString(r.sha256));
+            [this, open, finish](LoadedImage& r) {
+              if (const std::string warning = checksum_warning(open, r); !warning.empty())
+                showWarning(QString::fromStdString(warning));
+              setVolume(r.volume, open.session.display);
+              finish(open, r.path, r.sha256);
             });
 }
 
@@ -413,30 +398,21 @@ void MainWindow::openDefault() {
             [this](LoadedImage& r) {
               setVolume(r.volume, r.session ? r.session->display : std::nullopt);
               model_.reset(r.session.value_or(Session{}));
-              image_path_.clear();
-              image_sha_.clear();
-              session_path_.clear();
+              doc_.builtin_opened();
               updateTitle();
             });
 }
 
 bool MainWindow::saveSession(const QString& path) {
   const std::string p = QFileInfo(path).absoluteFilePath().toStdString();
-  try {
-    const Session s = session_for_saving(model_.session(), p, image_path_.toStdString(), image_sha_.toStdString(),
-                                         coord_.windowLevel());
-    io::write_session(p, s);
-  } catch (const std::exception& e) {
-    QString text = QString::fromUtf8(e.what());  // name the file (FileError already does)
-    if (!text.startsWith(QString::fromStdString(p))) text = QString::fromStdString(p) + ": " + text;
-    showError(text);  // the file on disk is as it was (written atomically)
+  if (const std::string error = doc_.save(model_.session(), p, coord_.windowLevel()); !error.empty()) {
+    showError(QString::fromStdString(error));  // the file on disk is as it was (written atomically)
     return false;
   }
-  session_path_ = QString::fromStdString(p);
   model_.setDirty(false);
-  addRecent(session_path_);
+  addRecent(sessionPath());
   updateTitle();
-  statusBar()->showMessage(tr("Saved %1").arg(session_path_), 4000);
+  statusBar()->showMessage(tr("Saved %1").arg(sessionPath()), 4000);
   return true;
 }
 
@@ -502,7 +478,7 @@ void MainWindow::rebuildRecentMenu() {
     QAction* a = recent_menu_->addAction(QFileInfo(p).fileName() + "  —  " + QFileInfo(p).absolutePath());
     connect(a, &QAction::triggered, this, [this, p] {
       if (!maybeDiscard()) return;
-      if (p.endsWith(".json", Qt::CaseInsensitive))
+      if (is_session_file(p.toStdString()))
         openSession(p);
       else
         openImage(p);
@@ -512,12 +488,7 @@ void MainWindow::rebuildRecentMenu() {
 }
 
 void MainWindow::updateTitle() {
-  QString name = tr("built-in phantom");
-  if (!session_path_.isEmpty())
-    name = QFileInfo(session_path_).fileName();
-  else if (!image_path_.isEmpty())
-    name = QFileInfo(image_path_).fileName() + tr(" (new session)");
-  setWindowTitle(tr("trusmesh studio — %1[*]").arg(name));
+  setWindowTitle(tr("trusmesh studio — %1[*]").arg(QString::fromStdString(doc_.title_name())));
   setWindowModified(model_.dirty());
 }
 

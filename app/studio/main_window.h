@@ -1,12 +1,14 @@
 // app/studio/main_window.h — the studio's window: the 2D slice view and the
 // 3D view side by side, the contour/display panel, menus, the toolbar of
 // modes, the status bar (world position and intensity under the cursor, the
-// current plane, load progress). It wires parts together and handles files;
-// the logic lives in core/ (tools, geometry) and in the views.
+// current plane, load progress). It wires parts together and shows the
+// Document (app/studio/model/document.h: the files open, their checksum and
+// initial window/level, what opening and saving change); the logic lives in
+// core/ (tools, geometry), the model/ library and the views.
 #pragma once
 
 #include "app/studio/contour_panel.h"
-#include "app/studio/document.h"
+#include "app/studio/model/document.h"
 #include "app/studio/session_model.h"
 #include "app/studio/slice_coordinator.h"
 #include "app/studio/slice_view_widget.h"
@@ -76,9 +78,11 @@ class MainWindow : public QMainWindow {
   /// nullopt while a fit is in flight, with fewer than 2 contours, or after a
   /// fit error. LiveFit::waitForFit() waits for it.
   std::optional<vspring::QuadMesh> fittedMesh() const;
-  QString imagePath() const { return image_path_; }
-  QString imageSha256() const { return image_sha_; }
-  QString sessionPath() const { return session_path_; }
+  /// The files open now and what they opened with (Qt-free).
+  const Document& document() const { return doc_; }
+  QString imagePath() const { return QString::fromStdString(doc_.image_path()); }
+  QString imageSha256() const { return QString::fromStdString(doc_.image_sha256()); }
+  QString sessionPath() const { return QString::fromStdString(doc_.session_path()); }
   QString lastError() const { return last_error_; }
   QString statusPosition() const;
   QString statusPlane() const;
@@ -131,8 +135,8 @@ class MainWindow : public QMainWindow {
   bool loading_ = false;
   bool batch_ = false;
   bool confirm_discard_ = true;
-  QString image_path_, image_sha_, session_path_, last_error_;
-  WindowLevel initial_wl_;
+  Document doc_;
+  QString last_error_;
   ExportActions* export_actions_ = nullptr;  // children of the window
   Recovery* recovery_ = nullptr;
   LiveFit* live_fit_ = nullptr;

@@ -1,6 +1,6 @@
 #include "app/studio/recovery.h"
 
-#include "app/studio/document.h"
+#include "app/studio/model/document.h"
 #include "app/studio/main_window.h"
 #include "io/atomic_file.h"
 #include "io/session_json.h"

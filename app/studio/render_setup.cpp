@@ -1,5 +1,7 @@
 #include "app/studio/render_setup.h"
 
+#include "core/text.h"
+
 #include <QOffscreenSurface>
 #include <QOpenGLContext>
 #include <QOpenGLFunctions>
@@ -12,8 +14,7 @@
 namespace trusmesh::studio {
 
 bool is_software_renderer(const std::string& gl_renderer) {
-  std::string r = gl_renderer;
-  std::transform(r.begin(), r.end(), r.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string r = to_lower(gl_renderer);
   for (const char* s : {"llvmpipe", "softpipe", "swrast", "swr", "software rasterizer"})
     if (r.find(s) != std::string::npos) return true;
   return false;

@@ -1,10 +1,11 @@
 // app/studio/session_model.h — the open session (plain trusmesh::Session) with
 // what the studio adds around it: which contour is selected, which are hidden,
-// undo/redo (core SessionHistory) and the unsaved-changes flag. Views observe
+// undo/redo (core/history.h History<Session>) and the unsaved-changes flag. Views observe
 // its signals.
 #pragma once
 
 #include "core/contour_list.h"
+#include "core/history.h"
 #include "core/session.h"
 
 #include <QObject>
@@ -82,7 +83,7 @@ class SessionModel : public QObject {
   void changed();
   void dropMissingFromSelection();  // after contours went (delete, undo, redo)
   Session session_;
-  SessionHistory history_;
+  History<Session> history_;
   std::set<int> hidden_;
   int selected_ = 0;
   std::set<int> selection_;  // selected_ among them (when not 0)

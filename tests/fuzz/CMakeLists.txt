@@ -16,7 +16,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOGeometry IOXML)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOCore IOGeometry IOXML IOXMLParser)
 
 set(TRUSMESH_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
@@ -25,9 +25,22 @@ add_library(trusmesh_readers_fuzz STATIC
   ${PROJECT_SOURCE_DIR}/io/json_util.cpp
   ${PROJECT_SOURCE_DIR}/io/markups_json.cpp
   ${PROJECT_SOURCE_DIR}/io/mesh_io.cpp
+  ${PROJECT_SOURCE_DIR}/io/mesh/common.cpp
+  ${PROJECT_SOURCE_DIR}/io/mesh/obj.cpp
+  ${PROJECT_SOURCE_DIR}/io/mesh/ply.cpp
+  ${PROJECT_SOURCE_DIR}/io/mesh/stl.cpp
+  ${PROJECT_SOURCE_DIR}/io/mesh/vtk_session.cpp
+  ${PROJECT_SOURCE_DIR}/io/mesh/vtp.cpp
+  ${PROJECT_SOURCE_DIR}/io/mesh/vtp_guard.cpp
   ${PROJECT_SOURCE_DIR}/io/session_json.cpp
+  ${PROJECT_SOURCE_DIR}/io/shape_model_io.cpp  # session_json: the shipped prior
+  ${CMAKE_CURRENT_BINARY_DIR}/shipped_shape_model.cpp
   ${PROJECT_SOURCE_DIR}/vspring/mesh.cpp
+  ${PROJECT_SOURCE_DIR}/vspring/shape_model.cpp
 )
+# The shipped shape model compiled in, as io/CMakeLists.txt does it.
+include(${PROJECT_SOURCE_DIR}/io/shipped_model.cmake)
+trusmesh_shipped_model_source(${CMAKE_CURRENT_BINARY_DIR}/shipped_shape_model.cpp)
 target_include_directories(trusmesh_readers_fuzz PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(trusmesh_readers_fuzz PUBLIC ${TRUSMESH_FUZZ_FLAGS})
 target_link_libraries(trusmesh_readers_fuzz PUBLIC Eigen3::Eigen

@@ -10,6 +10,14 @@
 // readable file; the mesh writes back in the same format and reads back
 // the same: bit for bit for OBJ, PLY and VTP (double precision), and for
 // STL (float32 on disk) the same triangles at float-rounded positions.
+//
+// The round trip goes through the stream forms of write_mesh/read_mesh
+// (the same bytes as the file forms, tests/mesh_io_test.cpp), not through
+// a file: write_mesh(path) writes a temporary with a random name of varying
+// length (io/atomic_file.cpp), which shifts the heap layout from run to run,
+// and libstdc++'s inlined string code branches on addresses; with it, two
+// runs of scripts/fuzz.sh's deterministic mode drifted apart (fuzz_mesh_obj,
+// fuzz_mesh_stl), without it they do not.
 #include "fuzz_common.h"
 #include "io/mesh_io.h"
 
@@ -19,6 +27,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -81,15 +90,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check_mesh(mesh, "an accepted mesh breaks the reader's contract (empty, non-finite, absurd or bad index)");
   (void)io::read_mesh_space(in);
 
+  const io::MeshFormat format = io::mesh_format_for(in);
+  std::ostringstream written;
   try {
-    io::write_mesh(out, mesh, "fuzz");
+    io::write_mesh(written, format, mesh, "fuzz", out);
   } catch (const io::FileError& e) {
     std::fprintf(stderr, "write_mesh: %s\n", e.what());
     fuzz::broken("an accepted mesh cannot be written");
   }
   vspring::TriMesh back;
   try {
-    back = io::read_mesh(out);
+    std::istringstream again(written.str());
+    back = io::read_mesh(again, format, out);
   } catch (const io::FileError& e) {
     std::fprintf(stderr, "re-read: %s\n", e.what());
     fuzz::broken("a written mesh cannot be read back");

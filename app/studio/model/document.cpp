@@ -1,6 +1,7 @@
-#include "app/studio/document.h"
+#include "app/studio/model/document.h"
 
 #include "core/phantom.h"
+#include "core/text.h"
 #include "io/session_json.h"
 
 #include <cstdlib>
@@ -20,6 +21,13 @@ std::string data_dir() {
 }
 
 std::string default_session_path() { return (fs::path(data_dir()) / kDefaultSession).lexically_normal().string(); }
+
+std::string absolute_path(const std::string& path) {
+  if (path.empty()) return {};
+  std::error_code ec;
+  const fs::path a = fs::absolute(path, ec);
+  return (ec ? fs::path(path) : a).lexically_normal().string();
+}
 
 std::string resolve_image_path(const std::string& session_path, const std::string& image_path) {
   const fs::path p(image_path);
@@ -100,6 +108,85 @@ WindowLevel volume_window_level(const Volume& v) {
     if (v.data[i] != 0) s.push_back(v.data[i]);
   const auto [lo, hi] = v.range();
   return window_level_from_percentiles(s, 0.01, 0.995, window_level_from_range(lo, hi));
+}
+
+WindowLevel opening_window_level(const Volume& v, const std::optional<Display>& display) {
+  WindowLevel wl = volume_window_level(v);
+  if (display) {
+    wl.window = display->window;
+    wl.level = display->level;
+  }
+  return wl;
+}
+
+SessionToOpen read_session_to_open(const std::string& path, const std::string& image_override) {
+  SessionToOpen out;
+  out.session = io::read_session(path);
+  out.path = absolute_path(path);
+  if (!image_override.empty()) {
+    out.image = absolute_path(image_override);
+  } else if (out.session.image) {
+    out.image = resolve_image_path(out.path, out.session.image->path);
+    out.expected_sha256 = out.session.image->sha256;
+  }
+  return out;
+}
+
+std::string checksum_warning(const SessionToOpen& s, const LoadedImage& loaded) {
+  if (s.expected_sha256.empty() || s.expected_sha256 == loaded.sha256) return {};
+  return loaded.path + ": the image has changed since the session " + s.path +
+         " was saved (SHA-256 differs); the contours may not match it.";
+}
+
+bool is_session_file(const std::string& path) { return ends_with_lower(path, ".json"); }
+
+void Document::image_opened(const LoadedImage& loaded) {
+  image_path_ = loaded.path;
+  image_sha256_ = loaded.sha256;
+  session_path_.clear();
+}
+
+void Document::session_opened(const std::string& session_path, const std::string& image_path, const std::string& image_sha256) {
+  session_path_ = session_path;
+  image_path_ = image_path;
+  image_sha256_ = image_sha256;
+}
+
+void Document::builtin_opened() {
+  image_path_.clear();
+  image_sha256_.clear();
+  session_path_.clear();
+}
+
+std::string Document::save(const Session& session, const std::string& path, const WindowLevel& wl) {
+  const std::string p = absolute_path(path);
+  try {
+    io::write_session(p, session_for_saving(session, p, image_path_, image_sha256_, wl));
+  } catch (const std::exception& e) {
+    std::string text = e.what();  // FileError names the file already
+    if (text.rfind(p, 0) != 0) text = p + ": " + text;
+    return text;
+  }
+  session_path_ = p;
+  return {};
+}
+
+std::string Document::title_name() const {
+  if (!session_path_.empty()) return fs::path(session_path_).filename().string();
+  if (!image_path_.empty()) return fs::path(image_path_).filename().string() + " (new session)";
+  return "built-in phantom";
+}
+
+std::string Document::save_as_start() const {
+  if (!session_path_.empty()) return session_path_;
+  if (!image_path_.empty()) return (fs::path(absolute_path(image_path_)).parent_path() / "session.json").string();
+  return {};
+}
+
+std::string Document::start_folder() const {
+  if (!session_path_.empty()) return fs::path(absolute_path(session_path_)).parent_path().string();
+  if (!image_path_.empty()) return fs::path(absolute_path(image_path_)).parent_path().string();
+  return {};
 }
 
 }  // namespace trusmesh::studio

@@ -1,8 +1,9 @@
-// tests/cli_run.h — running the `trusmesh` binary (TRUSMESH_CLI) from a test:
-// a fresh temporary folder per test and the captured exit code, stdout and
-// stderr. Header-only, for the command-line tests added with issue 3
-// (info_cli_test, sample_cli_test, eval_cli_test, study_cli_test,
-// phantom_data_test).
+// tests/support/cli_run.h — running the `trusmesh` binary (TRUSMESH_CLI) from
+// a test: the captured exit code, stdout and stderr, and a fixture with a
+// fresh temporary folder per test. Header-only; every test that runs the
+// command line uses it (the *_cli_test files, cli_test, bad_input_test,
+// session_image_test, phantom_data_test, dicom_series_test,
+// slicer_interop_test and the studio GUI tests that compare with the CLI).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -13,16 +14,18 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 #include <unistd.h>
 
 namespace trusmesh::testing {
 
 struct CliResult {
-  int code = -1;
+  int code = -1;  ///< the exit code; -1 if the program did not exit normally
   std::string out, err;
 };
 
+/// The bytes of a file ("" if it cannot be read).
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
@@ -35,6 +38,27 @@ inline std::string sh_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
+}
+
+/// Runs `trusmesh ARGS` (ARGS already shell-quoted) with stdin empty and
+/// captures everything; stdout and stderr pass through `scratch`/.stdout and
+/// .stderr (the folder must exist).
+inline CliResult run_trusmesh(const std::string& args, const std::filesystem::path& scratch) {
+  const std::string out = (scratch / ".stdout").string(), err = (scratch / ".stderr").string();
+  const std::string cmd = sh_quote(TRUSMESH_CLI) + " " + args + " >" + sh_quote(out) + " 2>" + sh_quote(err) + " </dev/null";
+  CliResult r;
+  const int status = std::system(cmd.c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+/// The same with one argument per element (each quoted here).
+inline CliResult run_trusmesh(const std::vector<std::string>& args, const std::filesystem::path& scratch) {
+  std::string line;
+  for (const std::string& a : args) line += (line.empty() ? "" : " ") + sh_quote(a);
+  return run_trusmesh(line, scratch);
 }
 
 /// A fresh temporary folder per test (removed afterwards) and `run`.
@@ -54,16 +78,9 @@ class CliTest : public ::testing::Test {
   std::string path(const std::string& name) const { return (dir / name).string(); }
 
   /// Runs `trusmesh ARGS` (ARGS already shell-quoted) and captures everything.
-  CliResult run(const std::string& args) const {
-    const std::string out = path(".stdout"), err = path(".stderr");
-    const std::string cmd = sh_quote(TRUSMESH_CLI) + " " + args + " >" + sh_quote(out) + " 2>" + sh_quote(err) + " </dev/null";
-    CliResult r;
-    const int status = std::system(cmd.c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  CliResult run(const std::string& args) const { return run_trusmesh(args, dir); }
+  /// Runs `trusmesh` with these arguments (quoted here).
+  CliResult run_args(const std::vector<std::string>& args) const { return run_trusmesh(args, dir); }
 };
 
 /// The contract for bad input: exit 2, nothing on stdout, one stderr line
