@@ -7,7 +7,8 @@
 #   STUDIO_ARGS   arguments for trusmesh-studio (e.g. an image or a session)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh
+# Only the two programs it runs (scripts/test.sh builds everything).
+BUILD_TARGETS="trusmesh trusmesh-studio" bash scripts/build.sh
 BUILD_DIR=${BUILD_DIR:-build}
 OUT=${OUT:-$BUILD_DIR/demo}
 mkdir -p "$OUT"
