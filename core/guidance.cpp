@@ -161,4 +161,36 @@ std::vector<std::string> drawing_warnings(const vspring::QuadMesh& surface, cons
   return out;
 }
 
+std::optional<NextPlane> plane_across_contours(const std::vector<Contour>& contours) {
+  std::vector<Eigen::Vector3d> pts;
+  for (const Contour& c : contours) pts.insert(pts.end(), c.points.begin(), c.points.end());
+  if (pts.empty()) return std::nullopt;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : pts) centroid += p;
+  centroid /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : pts) cov += (p - centroid) * (p - centroid).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (!(eig.eigenvalues()(2) > 1e-12)) return std::nullopt;
+  // The drawn plane's normal: the first contour's plane, else the points'
+  // flattest direction.
+  Eigen::Vector3d n0 = eig.eigenvectors().col(0);
+  for (const Contour& c : contours)
+    if (c.plane && c.plane->normal.norm() > 0) {
+      n0 = c.plane->normal.normalized();
+      break;
+    }
+  // The longest extent within the drawn plane.
+  Eigen::Vector3d d = eig.eigenvectors().col(2);
+  d -= d.dot(n0) * n0;
+  if (d.norm() < 1e-9) d = n0.unitOrthogonal();
+  NextPlane out;
+  out.plane.origin = centroid;
+  out.plane.normal = d.normalized();
+  out.target = centroid;
+  out.target_support_mm = 0;
+  out.in_plane_up = n0;
+  return out;
+}
+
 }  // namespace trusmesh

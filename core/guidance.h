@@ -8,6 +8,7 @@
 #include "vspring/mesh.h"
 
 #include <string>
+#include <optional>
 #include <vector>
 
 namespace trusmesh {
@@ -35,6 +36,15 @@ struct NextPlane {
 /// normals of the planes already drawn on. Throws std::invalid_argument for
 /// an empty surface.
 NextPlane next_plane(const vspring::QuadMesh& surface, const std::vector<Contour>& contours);
+
+/// Before there is a surface (every contour on one plane, or a single
+/// contour): a plane across the contours, to draw the second plane on. It
+/// passes through the centroid of all contour points (world mm), its normal
+/// is the points' longest in-plane extent (so it cuts across them in their
+/// middle), and it contains the drawn plane's normal, which is in_plane_up;
+/// target is the centroid, target_support_mm 0. nullopt without a contour
+/// point or when the points are all at one place.
+std::optional<NextPlane> plane_across_contours(const std::vector<Contour>& contours);
 
 /// Warnings for a user who draws from one side or in one orientation only:
 /// all contour planes within 20 degrees of one orientation, or all contour

@@ -106,8 +106,11 @@ TEST_F(DocumentTest, AnOpenedImageIsANewSessionBesideIt) {
   EXPECT_EQ(d.image_sha256(), r.sha256);
   EXPECT_EQ(d.session_path(), "");
   EXPECT_EQ(d.title_name(), "volume.mha (new session)");
-  EXPECT_EQ(d.save_as_start(), path("images/session.json"));
+  EXPECT_EQ(d.save_as_start(), path("images/volume-session.json"));
   EXPECT_EQ(d.start_folder(), path("images"));
+  // A file of that name exists (another session): the next free name.
+  { std::ofstream(path("images/volume-session.json")) << "{}"; }
+  EXPECT_EQ(d.save_as_start(), path("images/volume-session-2.json"));
 }
 
 TEST_F(DocumentTest, SavingWritesTheImageRelativeWithItsChecksumAndWindowLevel) {

@@ -166,3 +166,20 @@ TEST(Guidance, WarnsAboutOneOrientationOrOneSide) {
   const std::vector<Contour> good = {loop({0, 0, 0}, R, {0, 0, 1}), loop({0, 0, 0}, R, {1, 0, 0}), loop({0, 0, 0}, R, {0, 1, 0})};
   EXPECT_TRUE(drawing_warnings(s, good).empty());
 }
+
+// Before a surface: a plane across the contours drawn on one plane.
+TEST(Guidance, PlaneAcrossContoursCutsThemInTheirMiddle) {
+  EXPECT_FALSE(plane_across_contours({}).has_value());
+  Contour c;
+  c.plane = Plane{Eigen::Vector3d(0, 0, 5), Eigen::Vector3d(0, 0, 1)};
+  for (int i = 0; i < 40; ++i) {
+    const double t = 2 * 3.14159265358979 * i / 40;
+    c.points.emplace_back(20 * std::cos(t) + 3, 10 * std::sin(t) - 2, 5);  // an ellipse, long along x
+  }
+  const auto np = plane_across_contours({c});
+  ASSERT_TRUE(np.has_value());
+  EXPECT_NEAR(std::abs(np->plane.normal.x()), 1.0, 1e-9) << "normal along the contour's longest extent";
+  EXPECT_NEAR(np->plane.normal.dot(Eigen::Vector3d::UnitZ()), 0.0, 1e-12) << "contains the drawn plane's normal";
+  EXPECT_LT((np->plane.origin - Eigen::Vector3d(3, -2, 5)).norm(), 1e-9);
+  EXPECT_NEAR(std::abs(np->in_plane_up.z()), 1.0, 1e-12);
+}

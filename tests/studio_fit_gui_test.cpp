@@ -738,6 +738,27 @@ TEST_F(LiveFitStudio, TheFitPanelReflowsAt1600x1000) {
                                                          list->item(0)->text()).height());
 }
 
+// Before a surface exists (one plane drawn), N says what is missing and
+// offers a plane across the contour (issue 12's rough edges): drawing on it
+// gives the first surface.
+TEST_F(LiveFitStudio, NextPlaneBeforeASurfaceOffersAPlaneAcrossTheContours) {
+  draw_on(Orientation::Axial);
+  ASSERT_TRUE(live()->waitForFit());
+  ASSERT_FALSE(live()->fittedMesh().has_value());
+  const SlicePlane start = w->coordinator()->plane();
+  QString said;
+  QObject::connect(live(), &LiveFit::message, [&said](const QString& m) { said = m; });
+  key(*w, Qt::Key_N);
+  EXPECT_TRUE(said.contains("second")) << said.toStdString();
+  const SlicePlane& p = w->coordinator()->plane();
+  EXPECT_LT(std::abs(p.normal().dot(start.normal())), 1e-9) << "the new plane crosses the drawn one";
+  // It passes through the drawn contour: points of it on both sides.
+  int below = 0, above = 0;
+  for (const Eigen::Vector3d& q : session().contours[0].points) (p.distance(q) < 0 ? below : above)++;
+  EXPECT_GT(below, 10);
+  EXPECT_GT(above, 10);
+}
+
 TEST_F(LiveFitStudio, NextPlaneCrossesTheLeastSupportedRegionAndAContourThereReducesIt) {
   draw_three();
   ASSERT_TRUE(live()->waitForFit());

@@ -352,16 +352,24 @@ bool LiveFit::showConflict(int index) {
 }
 
 bool LiveFit::goToNextPlane() {
-  if (!shown_ || !shown_->ok()) {
-    emit message(tr("Next plane: there is no surface yet (draw at least 2 contours)"));
-    return false;
-  }
   NextPlane np;
-  try {
-    np = next_plane(shown_->fit.mesh, model_->session().contours);
-  } catch (const std::exception& e) {
-    emit message(tr("Next plane: %1").arg(QString::fromUtf8(e.what())));
-    return false;
+  bool across = false;  // no surface yet: a plane across the contours drawn so far
+  if (!shown_ || !shown_->ok()) {
+    const std::vector<Contour>& cs = model_->session().contours;
+    const std::optional<NextPlane> a = plane_across_contours(cs);
+    if (!a) {
+      emit message(tr("Next plane: draw a contour first; N then offers a plane across it"));
+      return false;
+    }
+    np = *a;
+    across = true;
+  } else {
+    try {
+      np = next_plane(shown_->fit.mesh, model_->session().contours);
+    } catch (const std::exception& e) {
+      emit message(tr("Next plane: %1").arg(QString::fromUtf8(e.what())));
+      return false;
+    }
   }
   const Eigen::Vector3d n = np.plane.normal.normalized();
   Eigen::Vector3d up = np.in_plane_up - np.in_plane_up.dot(n) * n;  // in the plane (it is, up to rounding)
@@ -376,6 +384,11 @@ bool LiveFit::goToNextPlane() {
   }
   slice_->centerOn(Eigen::Vector2d::Zero());
   next_ = np;
+  if (across) {
+    emit message(tr("Next plane: no surface yet — the contours lie on one plane, and a surface needs a second, "
+                    "differently placed or oriented one. This plane crosses them: draw the boundary on it"));
+    return true;
+  }
   emit message(tr("Next plane: through the least-supported region (%1 mm from the nearest contour)")
                    .arg(np.target_support_mm, 0, 'f', 1));
   return true;

@@ -179,8 +179,22 @@ std::string Document::title_name() const {
 
 std::string Document::save_as_start() const {
   if (!session_path_.empty()) return session_path_;
-  if (!image_path_.empty()) return (fs::path(absolute_path(image_path_)).parent_path() / "session.json").string();
-  return {};
+  if (image_path_.empty()) return {};
+  // A new session gets a name of its own beside the image, never an existing
+  // file (for the demo, "session.json" there is the embedded default's own).
+  const fs::path image = absolute_path(image_path_);
+  std::string stem = image.filename().string();
+  for (const char* ext : {".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd", ".nii", ".dcm"})
+    if (ends_with_lower(stem, ext)) {
+      stem.resize(stem.size() - std::string(ext).size());
+      break;
+    }
+  if (stem.empty()) stem = "image";
+  std::error_code ec;
+  for (int k = 1;; ++k) {
+    const fs::path p = image.parent_path() / (stem + "-session" + (k > 1 ? "-" + std::to_string(k) : "") + ".json");
+    if (!fs::exists(p, ec) || k >= 1000) return p.string();
+  }
 }
 
 std::string Document::start_folder() const {

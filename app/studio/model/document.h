@@ -125,7 +125,9 @@ class Document {
   /// The name in the window title: the session file's name, else the image's
   /// with " (new session)", else "built-in phantom".
   std::string title_name() const;
-  /// Where Save As starts: the session file, else session.json beside the image, else "".
+  /// Where Save As starts: the session file; for a new session on an image,
+  /// IMAGE-session.json beside it (IMAGE-session-2.json, ... if that exists:
+  /// never another session's file); else "".
   std::string save_as_start() const;
   /// The folder file dialogs (exports) start in: the session's, else the image's, else "".
   std::string start_folder() const;
