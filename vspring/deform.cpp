@@ -369,6 +369,7 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
   if (prior && !prior_base && prior_target.rows() != nv) prior = nullptr;
   std::unique_ptr<NearestGrid> support_grid;
   Eigen::VectorXd support;
+  Points prior_normals;
   if (prior) {
     support_grid = std::make_unique<NearestGrid>(pb.Q, counting_samples(pb), 3 * kPriorSupportMm);
     support.resize(nv);
@@ -442,7 +443,6 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
     }
     // The nearest plausible shape for this step (docs/method.md, "Shape
     // prior"), and how far each vertex is from the contours.
-    Points prior_normals;
     Eigen::VectorXd prior_rest;
     if (prior) {
       for (Eigen::Index i = 0; i < nv; ++i) {
@@ -455,7 +455,9 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
         st.have_prior_fit = true;
         prior_target = st.prior_fit.shape;
       }
-      prior_normals = vertex_normals(QuadMesh{prior_target, m.F});
+      // At a refined level the plausible shape is fixed for the level: its
+      // normals once; at the base level it changes every step.
+      if (prior_base || prior_normals.rows() == 0) prior_normals = vertex_normals(QuadMesh{prior_target, m.F});
       prior_rest = (o.prior_weight * (1.0 - support.array()).square()).min(1.0).matrix();
     }
     // Internal energy (Eqs. 1–2 as an energy): for every edge the V-spring

@@ -15,6 +15,7 @@
 #include "app/cli/commands.h"
 
 #include "core/evaluate.h"
+#include "core/parallel.h"
 #include "core/shape_training.h"
 #include "core/shapes.h"
 #include "core/study.h"
@@ -29,15 +30,12 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <mutex>
 #include <sstream>
-#include <thread>
 
 namespace trusmesh::cli {
 namespace {
@@ -60,25 +58,8 @@ std::string file_name(const std::string& p) { return std::filesystem::path(p).fi
 
 std::vector<vspring::TriMesh> read_surfaces(const std::vector<std::string>& labels, bool quiet) {
   std::vector<vspring::TriMesh> out(labels.size());
-  std::atomic<size_t> next{0};
-  std::mutex err_mutex;
-  std::exception_ptr error;
-  auto worker = [&] {
-    for (size_t i; (i = next++) < labels.size();) {
-      try {
-        out[i] = io::label_surface(labels[i], kLabelSmoothingMm, kLabelVoxelMm);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(err_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  const unsigned t = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (unsigned k = 1; k < t; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
+  parallel_for(labels.size(), resolve_threads(0),
+               [&](size_t i) { out[i] = io::label_surface(labels[i], kLabelSmoothingMm, kLabelVoxelMm); });
   if (!quiet) std::cerr << "read " << labels.size() << " label surfaces\n";
   return out;
 }
@@ -196,35 +177,24 @@ int run_validate(const ValidateArgs& a) {
             c.method = m;
             cases.push_back(c);
           }
-  std::atomic<size_t> next_model{0};
-  auto model_worker = [&] {
-    for (size_t g; (g = next_model++) < n;) {
-      std::vector<vspring::TriMesh> train;
-      for (size_t k = 0; k < n; ++k)
-        if (k != g) train.push_back(surfaces[k]);
-      ShapeTrainingOptions to;
-      to.modes = a.modes;
-      models[g] = std::make_shared<const vspring::ShapeModel>(train_shape_model(train, to));
-      refs[g] = std::make_unique<Reference>(surfaces[g]);
-    }
-  };
-  const unsigned t = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
-  {
-    std::vector<std::thread> pool;
-    for (unsigned k = 1; k < t; ++k) pool.emplace_back(model_worker);
-    model_worker();
-    for (auto& th : pool) th.join();
-  }
+  const int threads = resolve_threads(0);
+  parallel_for(n, threads, [&](size_t g) {
+    std::vector<vspring::TriMesh> train;
+    for (size_t k = 0; k < n; ++k)
+      if (k != g) train.push_back(surfaces[k]);
+    ShapeTrainingOptions to;
+    to.modes = a.modes;
+    models[g] = std::make_shared<const vspring::ShapeModel>(train_shape_model(train, to));
+    refs[g] = std::make_unique<Reference>(surfaces[g]);
+  });
   std::cerr << "built " << n << " leave-one-out models\n";
   const size_t per_gland = cases.size() / n;  // the same cases for every gland
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t i; (i = next++) < cases.size();) {
+  parallel_for(cases.size(), threads, [&](size_t i) {
       Case& c = cases[i];
       const size_t g = i / per_gland;
       if (c.method == "rbf" && c.scheme == 3) {
         c.status = "n/a";
-        continue;
+        return;
       }
       SampleOptions so;
       so.scheme = static_cast<Scheme>(c.scheme);
@@ -263,14 +233,7 @@ int run_validate(const ValidateArgs& a) {
       } catch (const std::exception& e) {
         c.status = std::string("failed: ") + e.what();
       }
-    }
-  };
-  {
-    std::vector<std::thread> pool;
-    for (unsigned k = 1; k < t; ++k) pool.emplace_back(worker);
-    worker();
-    for (auto& th : pool) th.join();
-  }
+  });
   // CSV
   std::ostringstream csv;
   csv << "gland,scheme,count,seed,method,status,mean_mm,hausdorff_mm,dice,fit_ms\n";
