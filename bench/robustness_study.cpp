@@ -1,7 +1,8 @@
 // The figures of docs/validation.md, "Noise and the uncertainty model (issue
 // 10)": "How the defaults were chosen" and "Conflicts". Three parts, each a
 // set of Markdown tables on stdout; deterministic (fixed seeds, one thread):
-//   1. false conflicts: contours cut from one surface with noise at the
+//   1. false conflicts: contours cut from one surface (the analytic shapes
+//      and the glands) with noise at the
 //      stated sigma must report no conflict;
 //   2. displaced stretches: the second half of two arcs moved 12 mm outward
 //      (without noise, and with hand noise 1 mm on every contour); the fit
@@ -132,7 +133,8 @@ void part1(const std::vector<Truth>& shapes) {
   const unsigned seeds[] = {1, 2, 3, 4, 5};
   std::printf("## Part 1: false conflicts\n\n");
   std::printf(
-      "30 partial contours (scheme 3) cut from each shape with noise; seeds 1-5; conflicts\n"
+      "30 partial contours (scheme 3) cut from each truth (the four analytic shapes and the\n"
+      "four glands) with noise; seeds 1-5; conflicts\n"
       "reported by vspring::fit_contours (FitReport::conflicts, default options but\n"
       "FitOptions::uncertainty_mm = the assumed sigma). Cells: conflicts summed over the 5 seeds.\n"
       "Where the assumed sigma is the noise's, every conflict is false.\n\n");
@@ -398,7 +400,11 @@ int main(int argc, char** argv) {
       run();
       std::printf("(CPU time of this part: %.0f s)\n\n", static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     };
-    if (part == "1" || part == "all") timed([&] { part1(shapes); });
+    if (part == "1" || part == "all") timed([&] {
+      std::vector<Truth> truths = shapes;  // the analytic shapes and, where the data are here, four glands
+      for (Truth& g : gland_truths(labels)) truths.push_back(std::move(g));
+      part1(truths);
+    });
     if (part == "2" || part == "all") timed([&] { part2(shapes); });
     if (part == "3" || part == "all") timed([&] { part3(shapes, labels); });
   } catch (const std::exception& e) {

@@ -4,6 +4,7 @@
 #include "core/mesh_check.h"
 #include "core/session.h"
 #include "core/shapes.h"
+#include "core/study.h"
 #include "core/surface_distance.h"
 #include "core/voxelize.h"
 #include "io/label_surface.h"
@@ -168,4 +169,59 @@ TEST(FitAccuracy, RealProstateGlandsFromMSD) {
     ++glands;
   }
   EXPECT_GT(glands, 0);
+}
+
+// Issue 10, "a clean session reports no conflict": two hands erring in
+// opposite directions. The case that used to report one (bench/robustness_study
+// --part 1: the rotated 45 x 35 x 30 mm ellipsoid, seed 1, 30 partial
+// contours with hand-like noise at the stated sigma): contours 6 and 16 cross
+// about 3 sigma either side of the boundary, a gap of 6.2 sigma (over the 4
+// sqrt(2) sigma a pair may differ by), yet each is within its own noise of the
+// surface, which averages them. A conflict needs one of the two further from
+// the surface than 4 of its own sigma (vspring/conflicts.h,
+// off_surface_threshold).
+TEST(FitConflicts, OppositeHandErrorsWithinTheirNoiseAreNoConflict) {
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, -1, 2).normalized()).toRotationMatrix();
+  const vspring::TriMesh truth = shape_mesh(ellipsoid_shape(Eigen::Vector3d::Zero(), {22.5, 17.5, 15}, rot), 64);
+  for (double sigma : {0.5, 1.0}) {
+    SampleOptions so;
+    so.scheme = Scheme::ObliquePartial;
+    so.count = 30;
+    so.seed = 1;
+    so.noise_mm = sigma;
+    so.noise_kind = NoiseKind::Hand;
+    Session s;
+    s.contours = study::sample_n_contours(truth, so);
+    vspring::FitOptions o;
+    o.uncertainty_mm = sigma;
+    const vspring::FitResult r = vspring::fit_contours(to_fit_input(s), o);
+    for (const vspring::Conflict& k : r.report.conflicts)
+      ADD_FAILURE() << "sigma " << sigma << ": conflict between contours " << k.contour_a << " and " << k.contour_b << ", gap "
+                    << k.gap_mm << " mm";
+  }
+  // The same contours with one of them really off: 12 mm along its in-plane
+  // normal over its second half is still a conflict, under its session id.
+  SampleOptions so;
+  so.scheme = Scheme::ObliquePartial;
+  so.count = 30;
+  so.seed = 1;
+  so.noise_mm = 1.0;
+  so.noise_kind = NoiseKind::Hand;
+  Session s;
+  s.contours = study::sample_n_contours(truth, so);
+  Contour& c = s.contours[5];
+  const size_t P = c.points.size();
+  std::vector<Eigen::Vector3d> shifted = c.points;
+  for (size_t i = P / 2; i < P; ++i) {
+    const Eigen::Vector3d t = c.points[std::min(i + 1, P - 1)] - c.points[i - 1];
+    Eigen::Vector3d m = c.plane->normal.cross(t).normalized();
+    if (m.dot(c.points[i]) < 0) m = -m;  // outward: the ellipsoid is centred at the origin
+    shifted[i] += 12.0 * m;
+  }
+  c.points = shifted;
+  vspring::FitOptions o;
+  o.uncertainty_mm = 1.0;
+  const vspring::FitResult r = vspring::fit_contours(to_fit_input(s), o);
+  ASSERT_FALSE(r.report.conflicts.empty());
+  for (const vspring::Conflict& k : r.report.conflicts) EXPECT_EQ(k.downweighted, s.contours[5].id) << k.gap_mm;
 }

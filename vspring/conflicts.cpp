@@ -136,7 +136,9 @@ std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in) {
         if (gap > best_gap) { best_gap = gap; best_a = &ca; best_b = near; }
       }
       if (!best_a || best_gap <= thr) continue;
-      if (in.need_residual && std::max(std::abs(best_a->r), std::abs(best_b->r)) <= 0.5 * thr) continue;
+      if (in.need_residual && std::abs(best_a->r) <= off_surface_threshold(in.sigma[a], in.floor_mm) &&
+          std::abs(best_b->r) <= off_surface_threshold(in.sigma[b], in.floor_mm))
+        continue;
       Conflict k;
       k.index_a = static_cast<int>(a);
       k.index_b = static_cast<int>(b);

@@ -7,6 +7,7 @@
 #include "vspring/deform.h"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <vector>
 
 namespace vspring::detail {
@@ -30,9 +31,9 @@ struct ConflictInput {
   const std::vector<int>& ids;        ///< per contour id for messages
   double window_mm;                   ///< crossings further apart than this are not compared
   double floor_mm;                    ///< least gap ever reported
-  /// Report a pair only if one of the two is more than half the threshold
-  /// off the fitted surface at the crossing (what the fit actually set
-  /// aside); false lists every candidate, for judging.
+  /// Report a pair only if one of the two is off the fitted surface at the
+  /// crossing by more than it may be (off_surface_threshold: what the fit
+  /// could not agree with); false lists every candidate, for judging.
   bool need_residual = true;
 };
 
@@ -81,5 +82,16 @@ std::pair<int, int> run_around(const Samples& s, size_t c, int k, Pred in_run) {
 /// How many sigmas (of the pair's combined uncertainty) a gap must exceed
 /// to be reported.
 constexpr double kConflictSigmas = 4.0;
+
+/// How far one contour of a conflicting pair must be from a surface (the
+/// fitted one, or the one its neighbours define without the pair) before it
+/// is said to disagree with it: kConflictSigmas of its *own* uncertainty, and
+/// at least half the pair's floor. A gap between two contours that are each
+/// within their noise of the surface (two hands erring in opposite
+/// directions, about 3 sigma each) is not a conflict: the surface averages
+/// them. docs/method.md, "Robust weights and conflicts".
+inline double off_surface_threshold(double sigma_mm, double floor_mm) {
+  return std::max(0.5 * floor_mm, kConflictSigmas * sigma_mm);
+}
 
 }  // namespace vspring::detail

@@ -688,7 +688,10 @@ bool judge_conflicts(const QuadMesh& m, Problem& pb, SolveState& st, const FitOp
     const size_t loser = a_loses ? a : b;
     const int k = a_loses ? cc.sample_a : cc.sample_b;
     const double thr = std::max(o.robust_scale_mm, detail::kConflictSigmas * std::hypot(pb.contour_sigma[a], pb.contour_sigma[b]));
-    if (std::abs(rj(k)) <= 0.5 * thr) continue;  // neither is clearly off the others' surface
+    // Neither is clearly off the others' surface: the loser must be further
+    // from it than its own noise allows; its stretch is then the run around
+    // the crossing that stays more than half the pair's threshold away.
+    if (std::abs(rj(k)) <= detail::off_surface_threshold(pb.contour_sigma[loser], o.robust_scale_mm)) continue;
     const auto [lo, hi] = detail::run_around(pb.samples, loser, k, [&](int q) { return std::abs(rj(q)) > 0.5 * thr; });
     const int o0 = pb.samples.offsets[loser], o1 = pb.samples.offsets[loser + 1];
     for (int q = lo;; q = q + 1 < o1 ? q + 1 : o0) {
