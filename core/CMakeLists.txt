@@ -23,6 +23,7 @@ add_library(trusmesh_core
   phantom_session.cpp
   phantom_metadata.cpp
   phantom.cpp
+  phantom_visibility.cpp
   # the studio's Qt-free models (plane, 2D camera, tools, contour list)
   slice_plane.cpp
   slice_view.cpp

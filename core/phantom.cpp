@@ -17,7 +17,7 @@ Phantom make_phantom(const PhantomOptions& o) {
   ph.truth = shape_mesh(ph.shape.star(), o.mesh_resolution);
   ph.label = voxelize(ph.truth, ph.scene.grid);
   ph.session = phantom_demo_session(ph.shape, ph.scene, ph.truth, &ph.volume, o.demo_planes);
-  ph.metadata = phantom_metadata(ph.shape, ph.scene);
+  ph.metadata = phantom_metadata(ph.shape, ph.scene, o);
   ph.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return ph;
 }

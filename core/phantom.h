@@ -22,7 +22,8 @@
 // setting), core/phantom_scene.h (grid, probe, fan, invisible parts),
 // core/phantom_image.h (the volume), core/phantom_session.h (the demo
 // session), core/phantom_metadata.h (what the session records about the
-// phantom). This header includes them all and makes the whole phantom.
+// phantom), core/phantom_visibility.h (where the boundary can be made out).
+// This header includes them all and makes the whole phantom.
 #pragma once
 
 #include "core/phantom_image.h"
@@ -31,6 +32,7 @@
 #include "core/phantom_scene.h"
 #include "core/phantom_session.h"
 #include "core/phantom_shape.h"
+#include "core/phantom_visibility.h"
 #include "core/session.h"
 #include "core/volume.h"
 #include "core/voxelize.h"
@@ -50,7 +52,7 @@ struct Phantom {
   vspring::TriMesh truth;             ///< shape_mesh(shape.star(), options.mesh_resolution), world mm, watertight
   std::vector<std::uint8_t> label;    ///< voxelize(truth, scene.grid): 1 inside
   Session session;                    ///< phantom_demo_session(...)
-  PhantomMetadata metadata;           ///< phantom_metadata(shape, scene): the session's "phantom" field (io/phantom_metadata_json.h)
+  PhantomMetadata metadata;           ///< phantom_metadata(shape, scene, options): the session's "phantom" field (io/phantom_metadata_json.h)
   double seconds = 0;                 ///< wall time of make_phantom
 };
 

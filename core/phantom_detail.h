@@ -2,8 +2,11 @@
 // (core/phantom_*.cpp); not for use elsewhere.
 #pragma once
 
+#include "core/phantom_shape.h"
+
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -23,6 +26,24 @@ inline double smoothstep(double e0, double e1, double x) {
 inline std::mt19937 stream(unsigned seed, unsigned which) {
   std::seed_seq seq{seed, which, 0x70686eu};
   return std::mt19937(seq);
+}
+
+/// A unit vector perpendicular to the unit vector d.
+inline Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& d) {
+  const Eigen::Vector3d t = std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return d.cross(t).normalized();
+}
+
+/// The outward unit normal of the gland's surface along the unit direction d
+/// from its centre (r = shape.radius(d)), by central differences of the
+/// radius. The image's radius table (phantom_image.cpp) is made of these,
+/// and the visibility query (core/phantom_visibility.h) uses it directly.
+inline Eigen::Vector3d shape_normal(const PhantomShape& shape, const Eigen::Vector3d& d, double r) {
+  const double e = 1e-4;
+  const Eigen::Vector3d e1 = any_perpendicular(d), e2 = d.cross(e1);
+  const double g1 = (shape.radius((d + e * e1).normalized()) - shape.radius((d - e * e1).normalized())) / (2 * e);
+  const double g2 = (shape.radius((d + e * e2).normalized()) - shape.radius((d - e * e2).normalized())) / (2 * e);
+  return (d - (g1 * e1 + g2 * e2) / r).normalized();
 }
 
 /// Transmission at probe-frame point q through the shadows of calcifications

@@ -8,13 +8,17 @@
 //            zone, urethra) blended over ~0.7 mm into periprostatic tissue
 //            (bright, lobular texture); the bladder anechoic with a bright wall;
 //            in a faded sector the tissue next to the gland takes the gland's
-//            level and the capsule echo is off (the boundary is invisible)
+//            level and the capsule echo is off (the boundary is invisible);
+//            with tangential_fade > 0 also where the beam grazes the boundary
+//            (PhantomScene::boundary_fade: the weight of both)
 //   capsule  capsule_echo |cos(beam, normal)|^power, Gaussian across the surface
 //   S        speckle: |complex Gaussian| after a Gaussian point-spread function
 //            (axial/lateral/elevation widths), normalised to mean 1
 //   att      10^(-attenuation * depth / 20)
 //   shadow   the transmission through the calcifications along the beam
-// displayed by log compression: 255 * (20 log10 A - white + range) / range.
+// displayed by power-law compression: 255 * (A / display_white)^display_gamma,
+// clamped. core/phantom_visibility.h says where this leaves the boundary
+// visible, from the same weights.
 // Every random number is a hash of (seed, stream, index) and every voxel is
 // computed from its own inputs, so the result does not depend on the number
 // of threads (core/parallel.h).
@@ -90,11 +94,6 @@ struct Texture {
   double operator()(const Eigen::Vector3d& p) const { return 0.75 * a(p) + 0.4 * b(p); }
 };
 
-Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& d) {
-  const Eigen::Vector3d t = std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  return d.cross(t).normalized();
-}
-
 // ---------------------------------------------------------------------------
 // Radius and normal of the gland on a cube map (the volume needs them ~10^7
 // times): each face a grid over (a, b) in [-1 - pad, 1 + pad] of the
@@ -107,18 +106,14 @@ class RadiusTable {
     h_ = 2.0 / n;
     r_.resize(static_cast<size_t>(6) * m_ * m_);
     nrm_.resize(r_.size());
-    const double e = 1e-4;
     for (int f = 0; f < 6; ++f)
       for (int b = 0; b < m_; ++b)
         for (int a = 0; a < m_; ++a) {
           const Eigen::Vector3d d = direction(f, -1.0 - h_ + a * h_, -1.0 - h_ + b * h_).normalized();
           const double r = shape.radius(d);
-          const Eigen::Vector3d e1 = any_perpendicular(d), e2 = d.cross(e1);
-          const double g1 = (shape.radius((d + e * e1).normalized()) - shape.radius((d - e * e1).normalized())) / (2 * e);
-          const double g2 = (shape.radius((d + e * e2).normalized()) - shape.radius((d - e * e2).normalized())) / (2 * e);
           const size_t at = (static_cast<size_t>(f) * m_ + b) * m_ + a;
           r_[at] = static_cast<float>(r);
-          nrm_[at] = (d - (g1 * e1 + g2 * e2) / r).normalized().cast<float>();
+          nrm_[at] = phantom_detail::shape_normal(shape, d, r).cast<float>();
         }
   }
   /// Radius and outward unit normal along the unit direction d.
@@ -358,12 +353,14 @@ Volume make_trus_volume(const PhantomShape& shape, const PhantomScene& sc, const
           const double ud = (p - ure_a - along * ure_d).norm();
           t_in *= 1.0 - 0.65 * std::exp(-0.5 * sq(ud / 1.1));
         }
+        const Eigen::Vector3d beam = R * Eigen::Vector3d(q.x() / r, q.y() / r, 0.0);
         // periprostatic tissue, faded next to the gland in the faded sectors
+        // (and where the beam grazes the boundary, if tangential_fade > 0)
         double t_out = 0, f = 0;
         if (sd > -1.5) {
           t_out = o.tissue_echo * std::exp(o.tissue_texture * 1.6 * tex_out(x));
           if (sd < 14.0) {
-            f = sc.fade(C, p);
+            f = sc.boundary_fade(C, p, std::abs(beam.dot(n)));
             if (f > 0) {
               const double w = f * (1.0 - smoothstep(5.0, 11.0, sd));
               const double t_g = o.gland_echo * std::exp(o.gland_texture * 1.6 * tex_in(x));
@@ -374,7 +371,6 @@ Volume make_trus_volume(const PhantomShape& shape, const PhantomScene& sc, const
         const double win = 1.0 - smoothstep(-0.35, 0.35, sd);
         double amp = win * t_in + (1.0 - win) * t_out;
         // capsule echo
-        const Eigen::Vector3d beam = R * Eigen::Vector3d(q.x() / r, q.y() / r, 0.0);
         if (std::abs(sd) < 4.0 * o.capsule_thickness_mm)
           amp += o.capsule_echo * (1.0 - f) * std::pow(std::abs(beam.dot(n)), o.capsule_cos_power) *
                  std::exp(-0.5 * sq(sd / o.capsule_thickness_mm));

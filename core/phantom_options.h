@@ -4,7 +4,17 @@
 
 #include <Eigen/Core>
 
+#include <optional>
+#include <string>
+
 namespace trusmesh {
+
+/// A preset of how much of the boundary the image hides (apply_difficulty):
+/// easy (nearly all of it visible), clinical (about a third invisible, like
+/// real TRUS: shadows, faded sectors, a weak boundary where the beam grazes
+/// it), hard (about half invisible, coarser speckle, less contrast). The
+/// measured fractions are in docs/validation.md ("The phantom's difficulty").
+enum class PhantomDifficulty { Easy, Clinical, Hard };
 
 /// Everything about how the phantom is made. Every field has a default; the
 /// defaults give a plausible 3D TRUS volume of about 240 x 195 x 185 voxels.
@@ -47,6 +57,12 @@ struct PhantomOptions {
   double shadow_transmission = 0.15; ///< amplitude left in a shadow
   int faded_sectors = 3;            ///< cones (about the gland centre) where the boundary fades out
   double faded_half_angle_deg = 26.0;  ///< their mean half-angle (drawn within +-25 %)
+  /// Where the beam grazes the boundary (|cos(beam, normal)| below about
+  /// tangential_cos) the boundary fades like a faded sector, by this weight
+  /// (0..1; 0 = off, as the phantom always was: then only the capsule echo
+  /// weakens there, as |cos|^capsule_cos_power).
+  double tangential_fade = 0.0;
+  double tangential_cos = 0.3;      ///< the |cos| of that fade's middle; it is full below tangential_cos - 0.1, none above + 0.1
 
   // --- display: grey = 255 * (amplitude / white)^gamma, clamped ------------
   double display_gamma = 0.55;     ///< compression exponent (1 = linear; small = log-like)
@@ -56,7 +72,23 @@ struct PhantomOptions {
   int mesh_resolution = 64;   ///< truth mesh: shape_mesh(star, n), 12 n^2 triangles
   int demo_planes = 10;       ///< planes of the demo session (about 1.5 contours each)
   int threads = 2;            ///< worker threads for the volume (1 or more); the result does not depend on it
+
+  /// The preset these options started from (apply_difficulty); recorded in
+  /// the metadata, which then also holds what core/phantom_visibility.h
+  /// needs. None: today's defaults, and the metadata as it always was.
+  std::optional<PhantomDifficulty> difficulty;
 };
+
+/// Sets the fields a preset decides (the invisible parts, speckle and
+/// contrast; not seed, spacing, centre, mesh resolution, demo planes or
+/// threads) and options.difficulty. Apply it first, then the options given
+/// explicitly, so that these override the preset. The values are listed in
+/// phantom_options.cpp and docs/validation.md.
+void apply_difficulty(PhantomOptions& options, PhantomDifficulty difficulty);
+/// "easy", "clinical", "hard".
+const char* difficulty_name(PhantomDifficulty difficulty);
+/// The preset of a name (as difficulty_name, exact); none for anything else.
+std::optional<PhantomDifficulty> parse_difficulty(const std::string& name);
 
 /// Throws std::invalid_argument ("phantom: ...") for spacing outside [0.1,
 /// 2] mm, threads < 1 or another option out of its range (each field's

@@ -59,17 +59,40 @@ bool PhantomScene::in_fan(const Eigen::Vector3d& p, double margin) const {
   return spare > 0 && r * std::sin(spare) >= margin;
 }
 
-double PhantomScene::fade(const Eigen::Vector3d& c, const Eigen::Vector3d& p) const {
+double PhantomScene::fade(const Eigen::Vector3d& c, const Eigen::Vector3d& p, int* sector) const {
+  if (sector) *sector = -1;
   const Eigen::Vector3d v = p - c;
   const double L = v.norm();
   if (L == 0 || faded.empty()) return 0.0;
   const Eigen::Vector3d d = v / L;
   double f = 0;
-  for (const FadedSector& s : faded) {
+  for (size_t k = 0; k < faded.size(); ++k) {
+    const FadedSector& s = faded[k];
     const double ang = std::acos(std::clamp(d.dot(s.axis), -1.0, 1.0)) / kDeg;
-    f = std::max(f, 1.0 - smoothstep(s.half_angle_deg, s.half_angle_deg + s.edge_deg, ang));
+    const double fk = 1.0 - smoothstep(s.half_angle_deg, s.half_angle_deg + s.edge_deg, ang);
+    if (sector && fk > f) *sector = static_cast<int>(k);
+    f = std::max(f, fk);
   }
   return f;
+}
+
+bool PhantomScene::in_grid(const Eigen::Vector3d& p, double margin_mm) const {
+  const Eigen::Vector3d ijk = (grid.direction * grid.spacing.asDiagonal()).inverse() * (p - grid.origin);
+  for (int a = 0; a < 3; ++a) {
+    const double m = margin_mm / grid.spacing(a);
+    if (ijk(a) < m || ijk(a) > grid.size[static_cast<size_t>(a)] - 1 - m) return false;
+  }
+  return true;
+}
+
+double PhantomScene::tangential(double abs_cos) const {
+  if (!(tangential_fade > 0)) return 0.0;
+  return tangential_fade * (1.0 - smoothstep(tangential_cos - 0.1, tangential_cos + 0.1, abs_cos));
+}
+
+double PhantomScene::boundary_fade(const Eigen::Vector3d& c, const Eigen::Vector3d& p, double abs_cos) const {
+  const double f = fade(c, p);
+  return tangential_fade > 0 ? std::max(f, tangential(abs_cos)) : f;
 }
 
 namespace phantom_detail {
@@ -113,12 +136,7 @@ double PhantomScene::transmission(const Eigen::Vector3d& p) const {
 }
 
 bool PhantomScene::boundary_visible(const Eigen::Vector3d& c, const Eigen::Vector3d& p, double margin_deg) const {
-  if (!in_fan(p, 2.0)) return false;
-  const Eigen::Vector3d ijk = (grid.direction * grid.spacing.asDiagonal()).inverse() * (p - grid.origin);
-  for (int a = 0; a < 3; ++a) {
-    const double m = 2.0 / grid.spacing(a);
-    if (ijk(a) < m || ijk(a) > grid.size[static_cast<size_t>(a)] - 1 - m) return false;
-  }
+  if (!in_fan(p, 2.0) || !in_grid(p, 2.0)) return false;
   const Eigen::Vector3d d = (p - c).normalized();
   for (const FadedSector& s : faded) {
     const double ang = std::acos(std::clamp(d.dot(s.axis), -1.0, 1.0)) / kDeg;
@@ -127,11 +145,19 @@ bool PhantomScene::boundary_visible(const Eigen::Vector3d& c, const Eigen::Vecto
   return scene_shadow_at(*this, to_probe(p), 0.0, 1.0) > 0.999;
 }
 
+bool PhantomScene::boundary_visible(const Eigen::Vector3d& c, const Eigen::Vector3d& p, const Eigen::Vector3d& normal,
+                                    double margin_deg) const {
+  if (tangential_fade > 0 && std::abs(beam_direction(p).dot(normal)) < tangential_cos + 0.1 + 0.05) return false;
+  return boundary_visible(c, p, margin_deg);
+}
+
 PhantomScene phantom_scene(const PhantomShape& shape, const PhantomOptions& o) {
   check_phantom_options(o);
   PhantomScene sc;
   sc.seed = o.seed;
   sc.shadow_transmission = o.shadow_transmission;
+  sc.tangential_fade = o.tangential_fade;
+  sc.tangential_cos = o.tangential_cos;
   const Eigen::Matrix3d R = probe_rotation(o);
   const Eigen::Vector3d C = shape.center;
 

@@ -42,6 +42,8 @@ struct PhantomScene {
   double fan_half_angle_deg = 62.0;
   double fan_depth_mm = 55.0;
   double shadow_transmission = 0.1;  ///< amplitude left in a calcification's shadow
+  double tangential_fade = 0.0;      ///< PhantomOptions::tangential_fade (0: off)
+  double tangential_cos = 0.3;       ///< PhantomOptions::tangential_cos
   std::vector<FadedSector> faded;
   std::vector<Calcification> calcifications;
   Eigen::Vector3d bladder_center = Eigen::Vector3d::Zero();  ///< world mm
@@ -56,14 +58,33 @@ struct PhantomScene {
   /// Whether p (world) is inside the imaged fan by at least margin_mm (in
   /// depth, and laterally at p's depth).
   bool in_fan(const Eigen::Vector3d& p, double margin_mm = 0.0) const;
-  /// Weight 0 (normal) .. 1 (boundary invisible) of the faded sectors at p.
-  double fade(const Eigen::Vector3d& gland_center, const Eigen::Vector3d& p) const;
+  /// Weight 0 (normal) .. 1 (boundary invisible) of the faded sectors at p;
+  /// `sector`, if given, gets the index in `faded` of the one that decides
+  /// it (-1 where none fades).
+  double fade(const Eigen::Vector3d& gland_center, const Eigen::Vector3d& p, int* sector = nullptr) const;
+  /// Whether p (world) lies inside the grid by at least margin_mm on every axis.
+  bool in_grid(const Eigen::Vector3d& p, double margin_mm) const;
+  /// Weight 0..1 of the fade where the beam grazes the boundary, for
+  /// abs_cos = |cos(beam, outward normal)|: tangential_fade below
+  /// tangential_cos - 0.1, none above tangential_cos + 0.1 (0 when off).
+  double tangential(double abs_cos) const;
+  /// The weight the image fades the boundary by at p (world; abs_cos as
+  /// above): the larger of fade(gland_center, p) and tangential(abs_cos),
+  /// exactly fade(...) when tangential_fade is 0. The image (tissue next to
+  /// the gland takes the gland's level by this weight, the capsule echo
+  /// drops by it) and core/phantom_visibility.h both use it.
+  double boundary_fade(const Eigen::Vector3d& gland_center, const Eigen::Vector3d& p, double abs_cos) const;
   /// Amplitude transmitted to p through the calcifications' shadows (1 = none).
   double transmission(const Eigen::Vector3d& p) const;
   /// Whether a boundary point p (world) is visible in the volume: in the fan
   /// and the grid by 2 mm, at least `margin_deg` beyond every faded sector's
   /// soft edge, and outside every shadow widened by 1 mm.
   bool boundary_visible(const Eigen::Vector3d& gland_center, const Eigen::Vector3d& p, double margin_deg = 4.0) const;
+  /// The same, and with tangential_fade > 0 also |cos(beam, normal)| at
+  /// least 0.05 beyond the tangential fade's edge (normal: the surface's
+  /// outward unit normal at p; ignored when tangential_fade is 0).
+  bool boundary_visible(const Eigen::Vector3d& gland_center, const Eigen::Vector3d& p, const Eigen::Vector3d& normal,
+                        double margin_deg = 4.0) const;
 };
 
 /// The scene for a gland: the probe behind its posterior face, the grid

@@ -114,7 +114,17 @@ Session phantom_demo_session(const PhantomShape& shape, const PhantomScene& sc, 
     const int m = std::max(8, static_cast<int>(std::lround(L / step)));
     const double ds = L / m;
     std::vector<char> vis(static_cast<size_t>(m));
-    for (int i = 0; i < m; ++i) vis[static_cast<size_t>(i)] = sc.boundary_visible(C, line.at(i * ds)) ? 1 : 0;
+    for (int i = 0; i < m; ++i) {
+      const Eigen::Vector3d p = line.at(i * ds);
+      bool v;
+      if (sc.tangential_fade > 0) {  // the normal too (the default phantom never needed it)
+        const Eigen::Vector3d d = (p - C).normalized();
+        v = sc.boundary_visible(C, p, phantom_detail::shape_normal(shape, d, shape.radius(d)));
+      } else {
+        v = sc.boundary_visible(C, p);
+      }
+      vis[static_cast<size_t>(i)] = v ? 1 : 0;
+    }
     // Maximal visible runs, circularly: [start, start + count) in samples.
     std::vector<std::pair<int, int>> runs;
     const int first_gap = static_cast<int>(std::find(vis.begin(), vis.end(), 0) - vis.begin());

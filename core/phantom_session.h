@@ -14,7 +14,9 @@ namespace trusmesh {
 /// A demo session on the phantom: contours cut from `truth` on `planes`
 /// planes (4 transverse = normal along the probe axis, 3 sagittal fanned
 /// about the probe axis, the rest oblique; the first `planes` of these), each keeping
-/// only stretches where scene.boundary_visible holds (at most two per plane,
+/// only stretches where scene.boundary_visible holds (with the surface's
+/// normal when scene.tangential_fade > 0, so not where the beam grazes the
+/// boundary either; at most two per plane,
 /// at least 8 mm long, 1 mm point spacing, at most 65 % of the loop), up to
 /// 1.5 contours per plane. ids 1.., plane stored, closed = false. Image
 /// "volume.mha" (sha256 empty: the writer fills it in); display window and

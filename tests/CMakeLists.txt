@@ -40,6 +40,7 @@ trusmesh_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS trusmesh_io ZLIB::ZLIB)
 trusmesh_test(iso_surface_test SOURCES iso_surface_test.cpp LIBS trusmesh_io trusmesh_core)
 trusmesh_test(json_util_test SOURCES json_util_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json)
 trusmesh_test(phantom_metadata_json_test SOURCES phantom_metadata_json_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json)
+trusmesh_test(phantom_visibility_test SOURCES phantom_visibility_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 12: the phantom's difficulty and visibility
 trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 trusmesh_test(image_io_test SOURCES image_io_test.cpp LIBS trusmesh_io trusmesh_core)
 trusmesh_test(dicom_series_test SOURCES dicom_series_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)

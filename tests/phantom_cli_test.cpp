@@ -1,9 +1,13 @@
 // `trusmesh phantom -o DIR`: the four files it writes read back with their
 // geometry, the session points at the volume by relative path and SHA-256,
-// and a bad output folder exits 2 with one "error:" line.
+// a bad output folder exits 2 with one "error:" line, and --difficulty
+// (an unknown one exits 2; the preset is recorded in the session's metadata,
+// which alone says where the boundary is visible; explicit options win).
+#include "core/phantom_visibility.h"
 #include "core/session.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
+#include "io/phantom_metadata_json.h"
 #include "io/session_json.h"
 #include "support/cli_run.h"
 #include "vspring/validate.h"
@@ -106,4 +110,70 @@ TEST_F(PhantomCli, BadSpacingExits2) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
+TEST_F(PhantomCli, UnknownDifficultyExits2) {
+  const Result r = run("phantom -o " + quoted((dir / "x").string()) + " --difficulty bogus");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("--difficulty"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unknown difficulty 'bogus' (expected easy, clinical or hard)"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
+TEST_F(PhantomCli, DifficultyIsRecordedAndExplicitOptionsOverrideIt) {
+  const fs::path out = dir / "clinical";
+  const Result r = run("phantom -o " + quoted(out.string()) + " --seed 2 --spacing 1.0 --mesh-resolution 16 --difficulty clinical");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("phantom: seed 2, clinical, ", 0), 0u) << r.out;
+  const std::string session = (out / "session.json").string();
+  const PhantomMetadata m = io::read_phantom_metadata(session);
+  EXPECT_EQ(m.seed, 2u);
+  EXPECT_EQ(m.difficulty, "clinical");
+  ASSERT_TRUE(m.visibility.has_value());
+  EXPECT_EQ(m.faded_sectors.size(), 3u);
+  // the visibility block describes the written volume's grid
+  const Volume v = io::read_image((out / "volume.mha").string());
+  EXPECT_EQ(m.visibility->grid.size, v.grid.size);
+  EXPECT_LT((m.visibility->grid.origin - v.grid.origin).norm(), 1e-4);
+  EXPECT_LT((m.visibility->grid.direction - v.grid.direction).norm(), 1e-6);
+  // every demo contour lies where the metadata alone says the boundary is visible
+  const Session s = io::read_session(session);
+  const PhantomVisibility vis(m);
+  ASSERT_GE(s.contours.size(), 6u);
+  for (const Contour& c : s.contours)
+    for (const Eigen::Vector3d& p : c.points) EXPECT_TRUE(vis.visible(p)) << "contour " << c.id << ": " << vis.at(p).why();
+
+  const fs::path easy = dir / "easy";
+  const Result e = run("phantom -o " + quoted(easy.string()) +
+                       " --spacing 1.5 --mesh-resolution 8 --difficulty easy --faded-sectors 3 --calcifications 0");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const PhantomMetadata me = io::read_phantom_metadata((easy / "session.json").string());
+  EXPECT_EQ(me.difficulty, "easy");
+  EXPECT_EQ(me.faded_sectors.size(), 3u);  // the preset has 1
+  EXPECT_EQ(me.calcifications.size(), 0u);
+
+  // without a preset: the metadata as it always was
+  const fs::path plain = dir / "plain";
+  const Result p = run("phantom -o " + quoted(plain.string()) + " --spacing 1.5 --mesh-resolution 8");
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.out.rfind("phantom: seed 1, ", 0), 0u) << p.out;
+  const PhantomMetadata mp = io::read_phantom_metadata((plain / "session.json").string());
+  EXPECT_TRUE(mp.difficulty.empty());
+  EXPECT_FALSE(mp.visibility.has_value());
+  EXPECT_EQ(slurp(plain / "session.json").find("visibility"), std::string::npos);
+}
+
+TEST_F(PhantomCli, WithoutAPresetRegeneratesTheCommittedPhantomByteForByte) {
+  // data/synthetic/phantom/README.md: the command that made it
+  const fs::path out = dir / "regen";
+  const Result r = run("phantom -o " + quoted(out.string()) + " --seed 1 --spacing 0.4 --mesh-resolution 32");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path committed = trusmesh::testing::repo_file("data/synthetic/phantom");
+  for (const char* f : {"volume.mha", "truth.stl", "truth-label.nrrd", "session.json"}) {
+    const std::string a = slurp(out / f), b = slurp(committed / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == b) << f << " differs from data/synthetic/phantom/" << f;
+  }
 }

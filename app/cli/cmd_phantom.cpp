@@ -1,12 +1,17 @@
-// `trusmesh phantom -o DIR [--seed S] [--spacing MM] [--mesh-resolution N]`:
+// `trusmesh phantom -o DIR [--seed S] [--spacing MM] [--mesh-resolution N]
+// [--difficulty easy|clinical|hard] [--faded-sectors N] [--calcifications N]`:
 // a synthetic 3D TRUS volume of a prostate-like gland with its ground truth
-// (core/phantom.h). Writes
+// (core/phantom.h). The preset is applied first (apply_difficulty), then the
+// options given explicitly, which override it; without one the phantom is
+// the default one, byte for byte as before. Writes
 //   DIR/volume.mha        the volume (uint8, compressed, non-identity direction)
 //   DIR/truth.stl         the true surface (world LPS mm, watertight)
 //   DIR/truth-label.nrrd  the true region on the volume's grid (0/1)
 //   DIR/session.json      a demo session: partial contours drawn only where
 //                         the boundary is visible, image "volume.mha" + SHA-256,
-//                         the phantom's metadata (io/phantom_metadata_json.h)
+//                         the phantom's metadata (io/phantom_metadata_json.h;
+//                         with a preset also its name and what the visibility
+//                         query needs, core/phantom_visibility.h)
 // and prints one summary line. Every file is written atomically.
 #include "app/cli/commands.h"
 
@@ -38,6 +43,8 @@ Command add_phantom_command(CLI::App& parent) {
     unsigned seed = 1;
     double spacing = PhantomOptions{}.spacing_mm;
     int mesh_resolution = PhantomOptions{}.mesh_resolution;
+    std::string difficulty;  // empty: none
+    int faded_sectors = -1, calcifications = -1;  // -1: the preset's (or default)
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = parent.add_subcommand(
@@ -48,6 +55,19 @@ Command add_phantom_command(CLI::App& parent) {
   app->add_option("--mesh-resolution", args->mesh_resolution, "truth mesh: 12 N^2 triangles")
       ->check(CLI::Range(4, 256))
       ->capture_default_str();
+  app->add_option("--difficulty", args->difficulty,
+                  "preset of how much of the boundary the image hides: easy (nearly none), clinical (about a third: "
+                  "shadows, faded sectors, a grazing beam), hard (about half, coarser speckle); default: none (the "
+                  "classic phantom)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return parse_difficulty(v) ? "" : "unknown difficulty '" + v + "' (expected easy, clinical or hard)";
+          },
+          "easy|clinical|hard"));
+  app->add_option("--faded-sectors", args->faded_sectors, "sectors where the boundary fades out (overrides the preset)")
+      ->check(CLI::Range(0, 8));
+  app->add_option("--calcifications", args->calcifications, "calcifications with acoustic shadows (overrides the preset)")
+      ->check(CLI::Range(0, 20));
   return {app, [args]() {
             const auto t0 = std::chrono::steady_clock::now();
             const fs::path dir(args->out);
@@ -59,6 +79,9 @@ Command add_phantom_command(CLI::App& parent) {
               throw io::FileError(args->out, "cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
 
             PhantomOptions o;
+            if (!args->difficulty.empty()) apply_difficulty(o, *parse_difficulty(args->difficulty));
+            if (args->faded_sectors >= 0) o.faded_sectors = args->faded_sectors;
+            if (args->calcifications >= 0) o.calcifications = args->calcifications;
             o.seed = args->seed;
             o.spacing_mm = args->spacing;
             o.mesh_resolution = args->mesh_resolution;
@@ -85,9 +108,10 @@ Command add_phantom_command(CLI::App& parent) {
             const auto& g = ph.scene.grid;
             char line[512];
             std::snprintf(line, sizeof line,
-                          "phantom: seed %u, %.1f mL, %dx%dx%d voxels at %.2f mm, %zu contours on %d planes, "
+                          "phantom: seed %u%s%s, %.1f mL, %dx%dx%d voxels at %.2f mm, %zu contours on %d planes, "
                           "%.1f s (%.1f s to generate) -> %s",
-                          o.seed, vspring::mesh_stats(ph.truth).volume_ml(), g.size[0], g.size[1], g.size[2],
+                          o.seed, o.difficulty ? ", " : "", o.difficulty ? difficulty_name(*o.difficulty) : "",
+                          vspring::mesh_stats(ph.truth).volume_ml(), g.size[0], g.size[1], g.size[2],
                           o.spacing_mm, s.contours.size(), static_cast<int>(normals.size()), seconds, ph.seconds, args->out.c_str());
             std::cout << line << std::endl;
             return static_cast<int>(kExitOk);
