@@ -9,3 +9,8 @@ if(TARGET trusmesh_reslice)
 endif()
 add_executable(robustness_study robustness_study.cpp)  # issue 10: docs/validation.md, "How the defaults were chosen", "Conflicts"
 target_link_libraries(robustness_study PRIVATE trusmesh_io trusmesh_core vspring)
+# issue 12: speckle filters on a 512^2 phantom slice, and one proposal on a plane (docs/assist.md)
+add_executable(speckle_bench speckle_bench.cpp)
+target_link_libraries(speckle_bench PRIVATE trusmesh_io trusmesh_core benchmark::benchmark)
+add_executable(assist_study assist_study.cpp)  # issue 12: the detector over seeds / difficulties (docs/assist.md)
+target_link_libraries(assist_study PRIVATE trusmesh_io trusmesh_core)

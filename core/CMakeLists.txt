@@ -36,3 +36,5 @@ add_library(trusmesh_core
 )
 target_include_directories(trusmesh_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trusmesh_core PUBLIC vspring PRIVATE CGAL::CGAL)
+# issue 12: the assisted-contouring boundary detector (no ITK; io/speckle.h filters its input)
+target_sources(trusmesh_core PRIVATE boundary_detector.cpp)

@@ -51,3 +51,7 @@ target_link_libraries(trusmesh_io PRIVATE ZLIB::ZLIB)
 # so that `trusmesh fit` and the studio find it wherever they run.
 include(${CMAKE_CURRENT_SOURCE_DIR}/shipped_model.cmake)
 trusmesh_shipped_model_source(${CMAKE_CURRENT_BINARY_DIR}/shipped_shape_model.cpp)
+
+# issue 12: speckle reduction of a 2D slice (ITK median, curvature flow,
+# gradient anisotropic diffusion; header-only ITK modules).
+target_sources(trusmesh_io PRIVATE speckle.cpp)

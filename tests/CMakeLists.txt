@@ -132,3 +132,7 @@ endif()
 
 # --- layering: a grep, so that a Qt include outside app/ fails the suite ----
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh ${PROJECT_SOURCE_DIR})
+
+# --- issue 12: assisted contouring (speckle reduction, boundary detector) ----
+trusmesh_test(speckle_test SOURCES speckle_test.cpp LIBS trusmesh_io trusmesh_core)
+trusmesh_test(boundary_detector_test SOURCES boundary_detector_test.cpp LIBS trusmesh_io trusmesh_core)

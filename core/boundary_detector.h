@@ -1,0 +1,159 @@
+// core/boundary_detector.h — proposes the partial contours a plane shows
+// (issue 12, assisted contouring): the gland's boundary found in a band
+// about a prior curve, by dynamic programming over the band's columns, with a
+// confidence per point; only the confident runs of >= 8 mm come back.
+// Qt-free and ITK-free: the caller samples the plane (sample_slice) and may
+// speckle-reduce the pixels first (io/speckle.h) before detect_boundary.
+// The method and its measured figures: docs/assist.md. In short: columns
+// every 0.5 mm along the prior, profiles along their outward normals; a
+// score per position = step (outside mean - inside mean, leaving out +-1 mm
+// for the capsule) + w * capsule peak + (1 - w) * narrow gradient, w the
+// expected capsule (|cos(beam, normal)| or the column's evidence of a peak);
+// the closed path maximising the score under a slope limit by exact
+// dynamic programming (every start state of one column tried), at a fine and
+// a coarse profile smoothing; confidence = contrast x margin x stability x
+// echo (shadow / drop-out) x capsule (absent where the beam meets the
+// boundary head-on: a faded boundary), each a smooth ramp to [0, 1].
+//
+// Frames:
+//   world  — LPS mm (core/volume.h): BeamModel, ProposedRun::world, priors cut from meshes
+//   plane  — (u, v) mm on the SlicePlane (core/slice_plane.h): priors, the
+//            SliceGrid, ProposedRun::plane, BoundaryTrace
+//   pixel  — (i, j) of the SliceImage's grid, j = 0 at the bottom (core/slice_view.h SliceGrid)
+#pragma once
+
+#include "core/mesh_slicer.h"
+#include "core/slice_plane.h"
+#include "core/slice_view.h"
+#include "core/volume.h"
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace trusmesh {
+
+/// An image sampled on a plane: grid.width * grid.height floats, pixel (i, j)
+/// at pixels[j * width + i] = the image at plane point grid.point(i, j)
+/// (plane mm); NaN outside the volume. `pixels` may be speckle-reduced;
+/// `raw`, if not empty, is the unfiltered image on the same grid (used for
+/// the speckle statistics of the drop-out test; `pixels` otherwise).
+struct SliceImage {
+  SlicePlane plane;
+  SliceGrid grid;
+  std::vector<float> pixels;
+  std::vector<float> raw;
+  /// Bilinear value at a plane point (mm); NaN outside the grid or next to a NaN pixel.
+  float at(const Eigen::Vector2d& uv, bool from_raw = false) const;
+};
+
+/// A grid (plane mm) covering the polygon `curve` (plane mm) widened by
+/// `margin_mm`, with square pixels of `pixel_mm`. Throws
+/// std::invalid_argument for an empty curve or a non-positive pixel size.
+SliceGrid grid_around(const std::vector<Eigen::Vector2d>& curve, double margin_mm, double pixel_mm = 0.3);
+
+/// sample_plane (core/plane_sampling.h) into a SliceImage; raw = pixels.
+SliceImage sample_slice(const Volume& volume, const SlicePlane& plane, const SliceGrid& grid);
+
+/// Where the beam comes from, if known (a rotating side-fire TRUS probe): the
+/// beam at a point p runs from the probe axis outwards, perpendicular to it.
+struct BeamModel {
+  Eigen::Vector3d probe_origin = Eigen::Vector3d::Zero();  ///< a point on the probe axis, world mm
+  Eigen::Vector3d probe_axis = Eigen::Vector3d::UnitZ();   ///< unit, world
+  /// Unit beam direction at p (world); zero on the axis.
+  Eigen::Vector3d direction(const Eigen::Vector3d& p) const;
+};
+
+/// The detector's settings; lengths in mm (plane frame).
+struct BoundaryDetectorOptions {
+  double band_mm = 6.0;            ///< search +- this along the prior's normals
+  double column_spacing_mm = 0.5;  ///< columns along the prior
+  double step_mm = 0.25;           ///< positions along each column
+  double window_mm = 2.5;          ///< inside/outside means over [gap, window] each side of a position
+  double gap_mm = 1.0;             ///< ... leaving out the capsule's own +- gap
+  double capsule_weight = 1.0;     ///< weight of the bright-capsule term (times w: |cos| with a beam, else the column's capsule evidence)
+  double gradient_weight = 1.0;    ///< weight of the narrow step (+-gradient_mm) that places a capsule-less edge (times 1 - w)
+  double gradient_mm = 0.5;        ///< its half-width
+  double max_slope = 0.5;          ///< the path moves at most this many mm along the normal per mm along the prior
+  double smoothness = 0.5;         ///< penalty per (mm / mm of slope)^2, in units of the normalised score
+  double fine_scale_mm = 0.4;      ///< profile smoothing (Gaussian sigma along the normal) of the fine trace
+  double coarse_scale_mm = 1.0;    ///< ... of the coarse trace (stability test)
+  double stability_mm = 1.0;       ///< fine and coarse traces this far apart: stability exp(-1)
+  double min_contrast = 0.12;      ///< (out - in) / level below which contrast confidence is 0 ...
+  double full_contrast = 0.35;     ///< ... and above which it is 1
+  double min_margin = 0.03;        ///< score margin over the column's second-best position: confidence 0 ...
+  double full_margin = 0.18;       ///< ... 1
+  double min_echo = 0.45;          ///< outside echo / the band's tissue level (70th percentile): shadow below (confidence 0) ...
+  double full_echo = 0.7;          ///< ... tissue above (1)
+  double min_cv_ratio = 0.35;      ///< raw speckle's coefficient of variation outside / the band's median: drop-out below (0) ...
+  double full_cv_ratio = 0.6;      ///< ... tissue-like above (1)
+  double capsule_cos_lo = 0.4;     ///< with a beam: where |cos(beam, normal)| is below this no capsule echo is expected ...
+  double capsule_cos_hi = 0.8;     ///< ... above this one is, and its absence (a faded boundary) refuses the point
+  double full_capsule = 0.1;       ///< capsule prominence (peak over the brighter side, / tissue level) that counts as present
+  double min_confidence = 0.5;     ///< a run's points all have at least this confidence
+  double min_run_mm = 8.0;         ///< runs shorter than this are dropped
+};
+
+/// A proposed partial contour: an open polyline along the gland's boundary.
+struct ProposedRun {
+  std::vector<Eigen::Vector2d> plane;   ///< plane mm, in the prior's direction (counter-clockwise on the plane)
+  std::vector<Eigen::Vector3d> world;   ///< the same points, world LPS mm
+  std::vector<double> confidence;       ///< per point, in [min_confidence, 1]
+  double length_mm = 0;                 ///< polyline length
+  double mean_confidence = 0;
+};
+
+/// The whole closed DP path with every column's parts of the confidence, for
+/// snapping, diagnostics and tests. Plane mm.
+struct BoundaryTrace {
+  std::vector<Eigen::Vector2d> prior;    ///< the prior resampled: one point per column, counter-clockwise
+  std::vector<Eigen::Vector2d> normal;   ///< unit outward normals there
+  std::vector<double> offset;            ///< the path's offset along the normal, mm
+  std::vector<Eigen::Vector2d> point;    ///< prior + offset * normal
+  std::vector<double> confidence;        ///< combined, [0, 1]
+  std::vector<double> contrast, margin, stability, echo, capsule;  ///< its factors, [0, 1] each
+  std::vector<double> inside, outside;   ///< mean echo inside / outside the point, over the band's tissue level
+  std::vector<double> prominence;        ///< the capsule's peak over the brighter side, over the tissue level
+  std::vector<double> beam_cos;          ///< |cos(beam, normal)|; without a beam, the column's evidence of a capsule peak, [0, 1]
+};
+
+struct BoundaryProposal {
+  std::vector<ProposedRun> runs;  ///< longest first
+  BoundaryTrace trace;
+};
+
+/// Finds the gland's boundary near `prior` (a closed polygon, plane mm, >= 3
+/// points, either orientation, without the repeated closing point) on
+/// `image`, and returns the confident runs. `beam` (world), if given, weights
+/// the capsule echo by |cos(beam, normal)|. Deterministic. Throws
+/// std::invalid_argument for a prior of < 3 points or under 3 mm long, an
+/// image whose pixel count does not match its grid, or bad options.
+BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eigen::Vector2d>& prior,
+                                 const BoundaryDetectorOptions& options = {}, const BeamModel* beam = nullptr);
+
+/// A prior from 2 or 3 points the user clicked on the boundary (plane mm):
+/// 2 points: the circle with them as a diameter. 3 points: the ellipse
+/// whose major axis is the segment between the two farthest apart and that
+/// passes through the third (the circle through all three if that cannot
+/// be). Counter-clockwise, `points` points. Throws std::invalid_argument
+/// for another count, coincident points or a degenerate ellipse.
+std::vector<Eigen::Vector2d> ellipse_prior(const std::vector<Eigen::Vector2d>& clicks, int points = 128);
+
+/// A prior from a surface: the longest loop where the plane cuts it
+/// (MeshSlicer::loop), in plane mm, counter-clockwise. Empty if the plane
+/// misses the surface.
+std::vector<Eigen::Vector2d> surface_prior(const MeshSlicer& surface, const SlicePlane& plane);
+
+/// The closed polygon (plane mm) moved by `mm` along its outward normals
+/// (positive: larger), counter-clockwise. For tests and for widening priors.
+std::vector<Eigen::Vector2d> offset_curve(const std::vector<Eigen::Vector2d>& curve, double mm);
+
+/// Proposes on a plane from the volume: samples the band's grid
+/// (grid_around(prior, band + window + 1 mm, pixel_mm)) and runs
+/// detect_boundary, without speckle reduction (the io layer's
+/// reduce_speckle goes between sample_slice and detect_boundary when wanted).
+BoundaryProposal propose_on_plane(const Volume& volume, const SlicePlane& plane,
+                                  const std::vector<Eigen::Vector2d>& prior,
+                                  const BoundaryDetectorOptions& options = {}, const BeamModel* beam = nullptr,
+                                  double pixel_mm = 0.3);
+
+}  // namespace trusmesh

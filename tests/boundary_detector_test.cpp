@@ -1,0 +1,382 @@
+// The boundary detector of assisted contouring (core/boundary_detector.h):
+// a drawn image whose answer is known exactly (a dark disc, a bright ring,
+// speckle, a shadowed wedge), then the phantom (fixed seed) on several
+// planes through the gland with priors off the truth by +-3 mm and an ellipse
+// through 3 truth points: precision against the true surface, refusal in the
+// faded sectors and calcification shadows (from the phantom's metadata),
+// coverage of the visible boundary, run lengths, determinism; and the
+// helpers (priors, grids) and bad input.
+#include "core/boundary_detector.h"
+
+#include "core/mesh_slicer.h"
+#include "core/phantom.h"
+#include "core/surface_distance.h"
+#include "io/speckle.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+
+using namespace trusmesh;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// --- the drawn image --------------------------------------------------------
+
+constexpr double kRadius = 15.0;  // mm, the disc's boundary (the ring's centre)
+
+/// A 60 x 60 mm image at 0.25 mm centred on the plane's origin: a dark disc
+/// (60) of radius 15 mm, a bright ring (+150, Gaussian sigma 0.5 mm) on its
+/// edge, tissue (130) outside, multiplicative speckle (fixed seed). Within
+/// the wedge of directions (shadow_from, shadow_to) degrees everything beyond
+/// 8 mm from the centre is shadowed (x 0.15).
+SliceImage drawn_image(double shadow_from = 0, double shadow_to = 0, unsigned seed = 3) {
+  SliceImage im;
+  im.grid.spacing = 0.25;
+  im.grid.width = im.grid.height = 241;
+  im.grid.origin = Eigen::Vector2d(-30, -30);
+  std::mt19937 rng(seed);
+  std::gamma_distribution<double> speckle(6.0, 1.0 / 6.0);  // mean 1, CV ~0.4
+  im.pixels.resize(static_cast<size_t>(im.grid.width) * im.grid.height);
+  for (int j = 0; j < im.grid.height; ++j)
+    for (int i = 0; i < im.grid.width; ++i) {
+      const Eigen::Vector2d p = im.grid.point(i, j);
+      const double r = p.norm();
+      double a = std::atan2(p.y(), p.x()) / kDeg;
+      if (a < 0) a += 360;
+      double v = (r < kRadius ? 60.0 : 130.0) + 150.0 * std::exp(-0.5 * std::pow((r - kRadius) / 0.5, 2));
+      if (a > shadow_from && a < shadow_to && r > 8.0) v *= 0.15;
+      im.pixels[static_cast<size_t>(j) * im.grid.width + i] = static_cast<float>(v * speckle(rng));
+    }
+  im.raw = im.pixels;
+  return im;
+}
+
+std::vector<Eigen::Vector2d> circle(double r, int n = 96, Eigen::Vector2d c = Eigen::Vector2d::Zero()) {
+  std::vector<Eigen::Vector2d> out;
+  for (int k = 0; k < n; ++k) out.push_back(c + r * Eigen::Vector2d(std::cos(2 * kPi * k / n), std::sin(2 * kPi * k / n)));
+  return out;
+}
+
+// --- the phantom ------------------------------------------------------------
+
+const Phantom& phantom() {
+  static const Phantom ph = [] {
+    PhantomOptions o;
+    o.seed = 3;
+    o.spacing_mm = 0.5;
+    o.mesh_resolution = 48;
+    o.threads = 2;
+    return make_phantom(o);
+  }();
+  return ph;
+}
+
+/// Planes through the gland: axial, sagittal and coronal-like ones through
+/// its centre, two oblique ones, and two axial ones off-centre (world).
+std::vector<SlicePlane> test_planes(const Phantom& ph) {
+  const Eigen::Vector3d c = ph.metadata.center, a = ph.metadata.probe_axis;
+  std::vector<SlicePlane> planes;
+  auto add = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& normal) {
+    planes.push_back(SlicePlane::from_plane(Plane{origin, normal.normalized()}));
+  };
+  add(c, a);                                            // transverse (across the probe axis)
+  add(c, Eigen::Vector3d::UnitX());                     // sagittal
+  add(c, Eigen::Vector3d::UnitY());                     // coronal
+  add(c, Eigen::Vector3d(0.5, 0.2, 1.0));               // oblique
+  add(c, Eigen::Vector3d(-0.6, 0.4, 0.7));              // oblique
+  add(c + 8.0 * a, a);                                  // transverse, towards the base
+  add(c - 8.0 * a, a);                                  // transverse, towards the apex
+  return planes;
+}
+
+/// Whether the boundary at p (world) is hidden by the phantom (from its
+/// metadata): inside a faded sector's cone (about the gland centre, within
+/// its half-angle) or in a calcification's shadow (the beam from the probe
+/// axis, perpendicular to it, through p passes within 1.1 radius of the spot
+/// before reaching p).
+bool hidden(const PhantomMetadata& md, const Eigen::Vector3d& p, double shadow_widen = 1.1) {
+  const Eigen::Vector3d d = (p - md.center).normalized();
+  for (const auto& s : md.faded_sectors)
+    if (std::acos(std::clamp(d.dot(s.axis), -1.0, 1.0)) < s.half_angle_deg * kDeg) return true;
+  const Eigen::Vector3d a = md.probe_axis.normalized();
+  const Eigen::Vector3d foot = md.probe_origin + (p - md.probe_origin).dot(a) * a;
+  const Eigen::Vector3d beam = p - foot;
+  const double depth = beam.norm();
+  if (depth < 1e-9) return false;
+  const Eigen::Vector3d u = beam / depth;
+  for (const auto& s : md.calcifications) {
+    const Eigen::Vector3d q = s.center - foot;
+    const double t = q.dot(u);
+    if (t <= 0 || t >= depth) continue;
+    if ((q - t * u).norm() < shadow_widen * s.radius_mm) return true;
+  }
+  return false;
+}
+
+/// The truth's cut as a prior (plane mm).
+std::vector<Eigen::Vector2d> truth_cut(const MeshSlicer& slicer, const SlicePlane& plane) {
+  return surface_prior(slicer, plane);
+}
+
+/// Three points of a cut: the two farthest apart and the one farthest from their chord.
+std::vector<Eigen::Vector2d> three_points(const std::vector<Eigen::Vector2d>& cut) {
+  size_t a = 0, b = 0;
+  double best = -1;
+  for (size_t i = 0; i < cut.size(); i += 2)
+    for (size_t j = i + 1; j < cut.size(); j += 2)
+      if ((cut[i] - cut[j]).norm() > best) best = (cut[i] - cut[j]).norm(), a = i, b = j;
+  const Eigen::Vector2d ex = (cut[b] - cut[a]).normalized();
+  size_t c = 0;
+  double far = -1;
+  for (size_t i = 0; i < cut.size(); ++i) {
+    const Eigen::Vector2d q = cut[i] - cut[a];
+    const double h = std::abs(q.x() * ex.y() - q.y() * ex.x());
+    if (h > far) far = h, c = i;
+  }
+  return {cut[a], cut[b], cut[c]};
+}
+
+/// What the phantom tests measure over a set of proposals.
+struct Score {
+  long points = 0, within_1mm = 0, hidden = 0;
+  double visible_mm = 0, covered_mm = 0;
+  double shortest_run = 1e9;
+};
+
+/// Scores one plane's proposal: each run point against the truth surface and
+/// the hidden parts; coverage of the truth cut's visible part (sampled every
+/// 0.5 mm; covered where a run point lies within 1.5 mm).
+void score_plane(const BoundaryProposal& prop, const SlicePlane& plane, const std::vector<Eigen::Vector2d>& cut,
+                 const SurfaceDistance& dist, const Phantom& ph, Score& s) {
+  std::vector<Eigen::Vector2d> pts;
+  for (const auto& run : prop.runs) {
+    s.shortest_run = std::min(s.shortest_run, run.length_mm);
+    for (size_t k = 0; k < run.world.size(); ++k) {
+      ++s.points;
+      if (dist.distance(run.world[k]) <= 1.0) ++s.within_1mm;
+      if (hidden(ph.metadata, run.world[k])) ++s.hidden;
+      pts.push_back(run.plane[k]);
+    }
+  }
+  for (size_t i = 0; i < cut.size(); ++i) {
+    const Eigen::Vector2d p = cut[i], q = cut[(i + 1) % cut.size()];
+    const double L = (q - p).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(L / 0.5)));
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d x = p + (k + 0.5) / n * (q - p);
+      const Eigen::Vector3d w = plane.to_world(x);
+      if (!ph.scene.in_fan(w, 2.0) || hidden(ph.metadata, w, 2.0)) continue;
+      s.visible_mm += L / n;
+      for (const auto& y : pts)
+        if ((y - x).norm() <= 1.5) {
+          s.covered_mm += L / n;
+          break;
+        }
+    }
+  }
+}
+
+/// Samples, speckle-reduces (median) and detects on one plane.
+BoundaryProposal propose(const Phantom& ph, const SlicePlane& plane, const std::vector<Eigen::Vector2d>& prior,
+                         const BoundaryDetectorOptions& opt = {}, bool with_beam = true) {
+  const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
+  SliceImage im = sample_slice(ph.volume, plane, grid);
+  reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);
+  const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
+  return detect_boundary(im, prior, opt, with_beam ? &beam : nullptr);
+}
+
+}  // namespace
+
+// --- the drawn image ----------------------------------------------------------
+
+TEST(BoundaryDetector, DrawnDiscIsFoundExactlyFromAPriorInsideOrOutside) {
+  const SliceImage im = drawn_image();
+  for (double r0 : {10.0, 12.0, 18.0, 20.0}) {
+    const BoundaryProposal p = detect_boundary(im, circle(r0));
+    ASSERT_EQ(p.runs.size(), 1u) << "prior radius " << r0;
+    const ProposedRun& run = p.runs[0];
+    double worst = 0, mean = 0;
+    for (const auto& q : run.plane) {
+      worst = std::max(worst, std::abs(q.norm() - kRadius));
+      mean += std::abs(q.norm() - kRadius) / run.plane.size();
+    }
+    std::printf("prior r=%.0f: run %.1f mm (of %.1f), mean |r - 15| %.3f mm, max %.3f mm, mean confidence %.2f\n", r0,
+                run.length_mm, 2 * kPi * kRadius, mean, worst, run.mean_confidence);
+    EXPECT_GT(run.length_mm, 0.95 * 2 * kPi * kRadius);
+    EXPECT_LT(worst, 0.5);
+    EXPECT_LT(mean, 0.15);
+    for (double c : run.confidence) {
+      EXPECT_GE(c, BoundaryDetectorOptions{}.min_confidence);
+      EXPECT_LE(c, 1.0);
+    }
+    // The world points are the plane points on the (default) plane z = 0.
+    for (size_t k = 0; k < run.plane.size(); ++k)
+      EXPECT_LT((run.world[k] - Eigen::Vector3d(run.plane[k].x(), run.plane[k].y(), 0)).norm(), 1e-9);
+  }
+}
+
+TEST(BoundaryDetector, DrawnShadowIsRefused) {
+  const SliceImage im = drawn_image(60, 130);
+  const BoundaryProposal p = detect_boundary(im, circle(13.0));
+  ASSERT_FALSE(p.runs.empty());
+  double len = 0;
+  long in_shadow = 0, n = 0;
+  for (const auto& run : p.runs) {
+    len += run.length_mm;
+    EXPECT_GE(run.length_mm, 8.0);
+    for (const auto& q : run.plane) {
+      double a = std::atan2(q.y(), q.x()) / kDeg;
+      if (a < 0) a += 360;
+      ++n;
+      if (a > 62 && a < 128) ++in_shadow;
+      EXPECT_LT(std::abs(q.norm() - kRadius), 0.5);
+    }
+  }
+  std::printf("shadowed wedge 60-130 deg: %zu runs, %.1f mm, %ld of %ld points in the wedge\n", p.runs.size(), len,
+              in_shadow, n);
+  EXPECT_EQ(in_shadow, 0);
+  EXPECT_GT(len, 0.7 * 2 * kPi * kRadius * (290.0 / 360.0));
+}
+
+TEST(BoundaryDetector, FlatImageGivesNothing) {
+  SliceImage im = drawn_image();
+  std::mt19937 rng(5);
+  std::gamma_distribution<double> speckle(6.0, 1.0 / 6.0);
+  for (float& v : im.pixels) v = static_cast<float>(100.0 * speckle(rng));
+  im.raw = im.pixels;
+  const BoundaryProposal p = detect_boundary(im, circle(15.0));
+  double len = 0;
+  for (const auto& r : p.runs) len += r.length_mm;
+  std::printf("speckle only: %zu runs, %.1f mm\n", p.runs.size(), len);
+  EXPECT_LT(len, 10.0);
+}
+
+// --- the phantom ----------------------------------------------------------------
+
+TEST(BoundaryDetectorPhantom, PreciseRefusesHiddenPartsAndCovers) {
+  const Phantom& ph = phantom();
+  const MeshSlicer slicer(ph.truth);
+  const SurfaceDistance dist(ph.truth);
+  Score total;
+  int plane_no = 0;
+  for (const SlicePlane& plane : test_planes(ph)) {
+    const std::vector<Eigen::Vector2d> cut = truth_cut(slicer, plane);
+    ASSERT_GE(cut.size(), 20u) << "plane " << plane_no;
+    const std::vector<std::pair<const char*, std::vector<Eigen::Vector2d>>> priors = {
+        {"cut+3", offset_curve(cut, 3.0)}, {"cut-3", offset_curve(cut, -3.0)}, {"ellipse", ellipse_prior(three_points(cut))}};
+    for (const auto& [name, prior] : priors) {
+      const BoundaryProposal p = propose(ph, plane, prior);
+      Score s;
+      score_plane(p, plane, cut, dist, ph, s);
+      std::printf("plane %d %-7s: %zu runs, %ld points, %.1f%% within 1 mm, %ld hidden, coverage %.0f%% of %.0f mm\n",
+                  plane_no, name, p.runs.size(), s.points, s.points ? 100.0 * s.within_1mm / s.points : 0.0, s.hidden,
+                  s.visible_mm > 0 ? 100.0 * s.covered_mm / s.visible_mm : 0.0, s.visible_mm);
+      total.points += s.points, total.within_1mm += s.within_1mm, total.hidden += s.hidden;
+      total.visible_mm += s.visible_mm, total.covered_mm += s.covered_mm;
+      total.shortest_run = std::min(total.shortest_run, s.shortest_run);
+    }
+    ++plane_no;
+  }
+  const double precision = static_cast<double>(total.within_1mm) / std::max(1L, total.points);
+  const double hidden_frac = static_cast<double>(total.hidden) / std::max(1L, total.points);
+  const double coverage = total.covered_mm / std::max(1e-9, total.visible_mm);
+  std::printf("all: %ld points, %.1f%% within 1 mm, %.2f%% hidden, coverage %.1f%%, shortest run %.1f mm\n", total.points,
+              100 * precision, 100 * hidden_frac, 100 * coverage, total.shortest_run);
+  EXPECT_GE(precision, 0.95);
+  EXPECT_LE(hidden_frac, 0.02);
+  EXPECT_GE(coverage, 0.5);
+  EXPECT_GE(total.shortest_run, 8.0);
+}
+
+TEST(BoundaryDetectorPhantom, WithoutBeamOrFilterStillPrecise) {
+  // Without the beam the faded sectors' boundary is harder to refuse (no
+  // capsule is expected anywhere), and without speckle reduction the
+  // profiles are noisier; the points returned stay on the surface.
+  const Phantom& ph = phantom();
+  const MeshSlicer slicer(ph.truth);
+  const SurfaceDistance dist(ph.truth);
+  Score nb, nf;
+  for (const SlicePlane& plane : test_planes(ph)) {
+    const std::vector<Eigen::Vector2d> cut = truth_cut(slicer, plane);
+    for (double off : {3.0, -3.0}) {
+      const std::vector<Eigen::Vector2d> prior = offset_curve(cut, off);
+      score_plane(propose(ph, plane, prior, {}, false), plane, cut, dist, ph, nb);
+      score_plane(propose_on_plane(ph.volume, plane, prior), plane, cut, dist, ph, nf);
+    }
+  }
+  for (const auto& [name, s] : {std::pair<const char*, Score&>{"no beam", nb}, {"no filter, no beam", nf}}) {
+    const double precision = static_cast<double>(s.within_1mm) / std::max(1L, s.points);
+    std::printf("%s: %ld points, %.1f%% within 1 mm, %.2f%% hidden, coverage %.1f%%\n", name, s.points,
+                100 * precision, 100.0 * s.hidden / std::max(1L, s.points), 100 * s.covered_mm / s.visible_mm);
+    EXPECT_GT(s.points, 500) << name;
+    EXPECT_GE(precision, 0.9) << name;
+  }
+}
+
+TEST(BoundaryDetectorPhantom, Deterministic) {
+  const Phantom& ph = phantom();
+  const MeshSlicer slicer(ph.truth);
+  const SlicePlane plane = test_planes(ph)[3];
+  const std::vector<Eigen::Vector2d> prior = offset_curve(truth_cut(slicer, plane), 3.0);
+  const BoundaryProposal a = propose(ph, plane, prior), b = propose(ph, plane, prior);
+  ASSERT_EQ(a.runs.size(), b.runs.size());
+  for (size_t r = 0; r < a.runs.size(); ++r) {
+    EXPECT_EQ(a.runs[r].plane, b.runs[r].plane);
+    EXPECT_EQ(a.runs[r].confidence, b.runs[r].confidence);
+  }
+  EXPECT_EQ(a.trace.offset, b.trace.offset);
+}
+
+// --- helpers and bad input --------------------------------------------------------
+
+TEST(BoundaryDetector, EllipsePriorPassesThroughTheClicks) {
+  const std::vector<Eigen::Vector2d> clicks = {{-20, 1}, {20, 1}, {0, 13}};
+  const std::vector<Eigen::Vector2d> e = ellipse_prior(clicks, 360);
+  for (const auto& c : clicks) {
+    double best = 1e9;
+    for (const auto& q : e) best = std::min(best, (q - c).norm());
+    EXPECT_LT(best, 0.3);
+  }
+  // Two clicks: the circle on their diameter.
+  const std::vector<Eigen::Vector2d> c2 = ellipse_prior({{0, 0}, {10, 0}}, 64);
+  for (const auto& q : c2) EXPECT_NEAR((q - Eigen::Vector2d(5, 0)).norm(), 5.0, 1e-9);
+  EXPECT_THROW(ellipse_prior({{0, 0}}), std::invalid_argument);
+  EXPECT_THROW(ellipse_prior({{0, 0}, {0.1, 0}}), std::invalid_argument);
+  EXPECT_THROW(ellipse_prior({{0, 0}, {1, 0}, {2, 0}, {3, 3}}), std::invalid_argument);
+}
+
+TEST(BoundaryDetector, OffsetCurveAndGrid) {
+  const std::vector<Eigen::Vector2d> c = circle(10.0, 200);
+  std::vector<Eigen::Vector2d> cw(c.rbegin(), c.rend());
+  for (const auto& q : offset_curve(cw, 3.0)) EXPECT_NEAR(q.norm(), 13.0, 0.01);
+  for (const auto& q : offset_curve(c, -3.0)) EXPECT_NEAR(q.norm(), 7.0, 0.01);
+  const SliceGrid g = grid_around(c, 5.0, 0.5);
+  EXPECT_NEAR(g.origin.x(), -15.0, 1e-9);
+  EXPECT_GE(g.origin.x() + g.spacing * (g.width - 1), 15.0);
+  EXPECT_THROW(grid_around({}, 1.0), std::invalid_argument);
+  EXPECT_THROW(grid_around(c, 1.0, 0.0), std::invalid_argument);
+}
+
+TEST(BoundaryDetector, BadInputThrows) {
+  const SliceImage im = drawn_image();
+  EXPECT_THROW(detect_boundary(im, {{0, 0}, {1, 0}}), std::invalid_argument);
+  EXPECT_THROW(detect_boundary(im, {{0, 0}, {0.5, 0}, {0, 0.5}}), std::invalid_argument);  // under 3 mm
+  SliceImage bad = im;
+  bad.pixels.pop_back();
+  EXPECT_THROW(detect_boundary(bad, circle(12.0)), std::invalid_argument);
+  BoundaryDetectorOptions o;
+  o.band_mm = 0;
+  EXPECT_THROW(detect_boundary(im, circle(12.0), o), std::invalid_argument);
+  o = {};
+  o.min_contrast = o.full_contrast;
+  EXPECT_THROW(detect_boundary(im, circle(12.0), o), std::invalid_argument);
+}
+
