@@ -6,7 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   # toolchain
-  g++ cmake make pkg-config
+  g++ cmake make ninja-build pkg-config
   # libraries (all from Debian, see README "Stack")
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   nlohmann-json3-dev libcli11-dev libssl-dev

@@ -62,7 +62,8 @@ if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=cc
 
 start=$(date +%s)
 if [ "${FUZZ_NO_BUILD:-0}" != 1 ]; then
-  CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -DTRUSMESH_FUZZ=ON \
+  source scripts/cmake_lib.sh
+  CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" $(generator_args "$BUILD_DIR") -DTRUSMESH_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" "${launcher[@]}" \
     > "$BUILD_DIR.configure.log" 2>&1 \
     || { cat "$BUILD_DIR.configure.log"; echo "error: cmake configure failed (log above)" >&2; exit 1; }

@@ -9,15 +9,22 @@
 # GCC, not Clang: Debian's ITK 5.2 headers were generated for GCC only
 # (itk_compiler_detection.h: "#error Unsupported compiler" under Clang); the
 # runtimes (libasan8, libubsan1) come with g++.
-# Left out of the sanitized run (SANITIZE_EXCLUDE, a ctest -E regex; "" runs
-# everything): the few tests that under ASan take 30-350 s each only to
-# repeat, many times over, code that shorter tests already run under ASan —
-# the real-gland accuracy study (the same fit as FitAccuracy's other cases,
-# on 16 glands), the noise and repeatability studies (the study loop of the
-# other StudyCli tests, 100+ fits), and three phantom image statistics (the
-# phantom generator of the other Phantom tests). They still run, unsanitized,
-# in the normal suite. Saves about 10 of the run's ~23 CPU-minutes
-# (build-asan/Testing/Temporary/CTestCostData.txt; docs/formats.md, "Time").
+# Left out of the sanitized run, where they would take most of its time only
+# to repeat, many times over, code that shorter tests already run under ASan:
+#  - test programs marked NOT_SANITIZED in tests/CMakeLists.txt, not even
+#    built here: the studies and accuracy sweeps and their CLI runs (the
+#    fit and study loop of deform_test, study_test and uncertainty_cli_test,
+#    hundreds of times), the phantom's image statistics (the generator that
+#    phantom_visibility_test runs), the shipped model's rebuild;
+#  - SANITIZE_EXCLUDE (a ctest -E regex; "" runs everything): the cases
+#    that take 20-40 s each under ASan to repeat what their neighbours run
+#    once: the two shape-prior sweeps (leave-one-out over 16 glands; 4
+#    shapes x 20 contours), two study-runner sweeps (every noise condition,
+#    every pair of users), two phantom-visibility statistics (8 seeds x 4
+#    presets; rendered images), two contour-sampling sweeps (every seed and
+#    scheme; a sphere's cuts).
+# They all still run, unsanitized, in the normal suite (docs/formats.md,
+# "Time", has what this saves).
 #   ASAN_BUILD_DIR=...  another build folder   JOBS=N  parallel jobs (default: cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,8 +45,9 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0"
 if command -v llvm-symbolizer >/dev/null; then export ASAN_SYMBOLIZER_PATH=$(command -v llvm-symbolizer); fi
 
+source scripts/cmake_lib.sh
 start=$(date +%s)
-CC=gcc CXX=g++ cmake -S . -B "$BUILD_DIR" -DTRUSMESH_SANITIZE=ON \
+CC=gcc CXX=g++ cmake -S . -B "$BUILD_DIR" $(generator_args "$BUILD_DIR") -DTRUSMESH_SANITIZE=ON \
   -DTRUSMESH_BUILD_STUDIO=OFF -DTRUSMESH_BUILD_BENCH=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1" "${launcher[@]}" ${CMAKE_ARGS:-} \
@@ -48,7 +56,7 @@ CC=gcc CXX=g++ cmake -S . -B "$BUILD_DIR" -DTRUSMESH_SANITIZE=ON \
 cmake --build "$BUILD_DIR" -j "$JOBS"
 built=$(date +%s)
 status=0
-EXCLUDE=${SANITIZE_EXCLUDE-'^(FitAccuracy\.RealProstateGlandsFromMSD|StudyCli\.NoiseStudyHasARowPerNoiseKindSigmaAndFit|StudyCli\.RepeatabilityComparesEveryOrderedPairOfUsers|Phantom\.(BoundaryHasContrastWhereVisibleAndNoneWhereFaded|BlackOutsideTheFanAndInsideTheProbe|CalcificationsCastShadows))$'}
+EXCLUDE=${SANITIZE_EXCLUDE-'^(PriorFit\.(LeaveOneOutGainOnRealGlands|ShapesThatAreNotProstatesAreNotPulledWithTwentyContours)|StudyRunner\.(NoiseConditionsInOrderAndTheSameRowsForAnyThreadCount|RepeatabilityComparesEveryOrderedPairOfUsers)|PhantomVisibility\.(InvisibleFractionOrderedEasyClinicalHard|ImageHasContrastWhereVisibleAndNoneWhereNot)|Shapes\.(DeterministicPerSeed|SphereCutIsACircle))$'}
 exclude=()
 if [ -n "$EXCLUDE" ]; then exclude=(-E "$EXCLUDE"); fi
 (cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" -LE gui "${exclude[@]}") || status=$?

@@ -1,16 +1,32 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# trusmesh_test(NAME SOURCES a.cpp b.cpp LIBS x y [LABELS l])
+# The sanitized build (scripts/sanitize.sh, TRUSMESH_SANITIZE) builds and runs
+# the tests of every unit and of every file reader, but not the tests that
+# only repeat, many times over and at 5-8x the cost under ASan, code that
+# those already run: the studies and accuracy sweeps (many fits), the
+# phantom's image statistics (many phantoms) and the CLI runs of them.
+# Those still run in the normal suite. They are marked NOT_SANITIZED below;
+# docs/formats.md, "Time", has the figures.
+# trusmesh_test(NAME SOURCES a.cpp b.cpp LIBS x y [LABELS l] [NOT_SANITIZED])
 function(trusmesh_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "NOT_SANITIZED" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(TRUSMESH_SANITIZE AND T_NOT_SANITIZED)
+    return()
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     TRUSMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TRUSMESH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     TRUSMESH_CLI="$<TARGET_FILE:trusmesh>")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  if(TRUSMESH_SANITIZE)
+    # Listed when ctest runs, not after each link: the build does not start
+    # every sanitized binary once more.
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 # --- vspring ---------------------------------------------------------------
@@ -22,7 +38,7 @@ trusmesh_test(history_guidance_test SOURCES history_guidance_test.cpp LIBS trusm
 trusmesh_test(mesh_check_test SOURCES mesh_check_test.cpp LIBS trusmesh_core)
 trusmesh_test(surface_distance_test SOURCES surface_distance_test.cpp LIBS trusmesh_core)
 trusmesh_test(shapes_test SOURCES shapes_test.cpp LIBS trusmesh_core)
-trusmesh_test(phantom_test SOURCES phantom_test.cpp LIBS trusmesh_core)
+trusmesh_test(phantom_test SOURCES phantom_test.cpp LIBS trusmesh_core NOT_SANITIZED)
 trusmesh_test(slice_plane_test SOURCES slice_plane_test.cpp LIBS trusmesh_core)
 trusmesh_test(drawing_tool_test SOURCES drawing_tool_test.cpp LIBS trusmesh_core)
 trusmesh_test(plane_sampling_test SOURCES plane_sampling_test.cpp LIBS trusmesh_core)
@@ -45,16 +61,20 @@ trusmesh_test(label_surface_test SOURCES label_surface_test.cpp LIBS trusmesh_io
 trusmesh_test(image_io_test SOURCES image_io_test.cpp LIBS trusmesh_io trusmesh_core)
 trusmesh_test(dicom_series_test SOURCES dicom_series_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 add_dependencies(dicom_series_test trusmesh)  # runs `trusmesh info DIR`
-trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
+trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk NOT_SANITIZED)
 trusmesh_test(shape_prior_test SOURCES shape_prior_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 11
-trusmesh_test(prior_cli_test SOURCES prior_cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
-add_dependencies(prior_cli_test trusmesh)
+trusmesh_test(prior_cli_test SOURCES prior_cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli NOT_SANITIZED)
+if(TARGET prior_cli_test)
+  add_dependencies(prior_cli_test trusmesh)
+endif()
 trusmesh_test(synthetic_data_test SOURCES synthetic_data_test.cpp LIBS trusmesh_io trusmesh_core)
 # --- app / command line ----------------------------------------------------
 trusmesh_test(cli_test SOURCES cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(cli_test trusmesh)  # runs the binary
-trusmesh_test(phantom_cli_test SOURCES phantom_cli_test.cpp LIBS trusmesh_io LABELS cli)
-add_dependencies(phantom_cli_test trusmesh)  # runs `trusmesh phantom`
+trusmesh_test(phantom_cli_test SOURCES phantom_cli_test.cpp LIBS trusmesh_io LABELS cli NOT_SANITIZED)
+if(TARGET phantom_cli_test)  # runs `trusmesh phantom`
+  add_dependencies(phantom_cli_test trusmesh)
+endif()
 # issue 3: info / sample / eval / study / the committed phantom (tests/support/cli_run.h runs the binary)
 trusmesh_test(info_cli_test SOURCES info_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(info_cli_test trusmesh)
@@ -63,15 +83,23 @@ trusmesh_test(bad_input_test SOURCES bad_input_test.cpp LIBS trusmesh_io trusmes
 add_dependencies(bad_input_test trusmesh)  # every case runs the binary
 trusmesh_test(session_image_test SOURCES session_image_test.cpp LIBS trusmesh_io trusmesh_core LABELS cli)
 add_dependencies(session_image_test trusmesh)  # `fit` with a moved or changed image
-trusmesh_test(sample_cli_test SOURCES sample_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
-add_dependencies(sample_cli_test trusmesh)
+trusmesh_test(sample_cli_test SOURCES sample_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli NOT_SANITIZED)
+if(TARGET sample_cli_test)
+  add_dependencies(sample_cli_test trusmesh)
+endif()
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersModeling)  # vtkHausdorffDistancePointSetFilter
-trusmesh_test(eval_cli_test SOURCES eval_cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json ${VTK_LIBRARIES} LABELS cli)
-add_dependencies(eval_cli_test trusmesh)
-trusmesh_test(study_cli_test SOURCES study_cli_test.cpp LIBS trusmesh_io LABELS cli)
-add_dependencies(study_cli_test trusmesh)
-trusmesh_test(phantom_data_test SOURCES phantom_data_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli)
-add_dependencies(phantom_data_test trusmesh)
+trusmesh_test(eval_cli_test SOURCES eval_cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json ${VTK_LIBRARIES} LABELS cli NOT_SANITIZED)
+if(TARGET eval_cli_test)
+  add_dependencies(eval_cli_test trusmesh)
+endif()
+trusmesh_test(study_cli_test SOURCES study_cli_test.cpp LIBS trusmesh_io LABELS cli NOT_SANITIZED)
+if(TARGET study_cli_test)
+  add_dependencies(study_cli_test trusmesh)
+endif()
+trusmesh_test(phantom_data_test SOURCES phantom_data_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli NOT_SANITIZED)
+if(TARGET phantom_data_test)
+  add_dependencies(phantom_data_test trusmesh)
+endif()
 
 # --- issue 6: saves that survive a SIGKILL; 3D Slicer interoperability ------
 add_executable(atomic_writer_helper atomic_writer_helper.cpp)  # a writer the test kills mid-save
