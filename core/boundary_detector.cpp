@@ -3,6 +3,8 @@
 // per position (dark inside, bright capsule, brighter outside), a closed
 // dynamic-programming path at two smoothing scales, the confidence's four
 // factors and the confident runs. Plane mm throughout, world only at the end.
+// The open-curve mode (detect_boundary_open, for snapping strokes) is the same
+// with the columns' ends clamped instead of wrapped round.
 #include "core/boundary_detector.h"
 
 #include "core/plane_sampling.h"
@@ -81,6 +83,55 @@ std::vector<Eigen::Vector2d> outward_normals(const std::vector<Eigen::Vector2d>&
   return nn;
 }
 
+double open_length(const std::vector<Eigen::Vector2d>& c) {
+  double L = 0;
+  for (size_t i = 1; i < c.size(); ++i) L += (c[i] - c[i - 1]).norm();
+  return L;
+}
+
+/// An open polyline resampled at equal arc-length steps of (about)
+/// `spacing` mm, both ends included, in its own direction.
+std::vector<Eigen::Vector2d> resample_open(const std::vector<Eigen::Vector2d>& c, double spacing) {
+  const size_t n = c.size();
+  const double L = open_length(c);
+  const int m = std::max(2, static_cast<int>(std::lround(L / spacing)));
+  const double step = L / m;
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<size_t>(m) + 1);
+  size_t seg = 0;
+  double seg_start = 0, seg_len = (c[1] - c[0]).norm();
+  for (int k = 0; k < m; ++k) {
+    const double t = k * step;
+    while (t > seg_start + seg_len && seg + 2 < n) {
+      seg_start += seg_len;
+      ++seg;
+      seg_len = (c[seg + 1] - c[seg]).norm();
+    }
+    const double f = seg_len > 0 ? std::clamp((t - seg_start) / seg_len, 0.0, 1.0) : 0.0;
+    out.push_back(c[seg] + f * (c[seg + 1] - c[seg]));
+  }
+  out.push_back(c[n - 1]);
+  return out;
+}
+
+/// Unit normals to the right of an open polyline's direction (the side a
+/// counter-clockwise closed prior has outward), from chords spanning `half`
+/// points each side, clamped at the ends.
+std::vector<Eigen::Vector2d> right_normals(const std::vector<Eigen::Vector2d>& c, int half) {
+  const int n = static_cast<int>(c.size());
+  std::vector<Eigen::Vector2d> nn(c.size());
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d t = c[static_cast<size_t>(std::min(n - 1, i + half))] - c[static_cast<size_t>(std::max(0, i - half))];
+    Eigen::Vector2d v(t.y(), -t.x());
+    const double L = v.norm();
+    nn[static_cast<size_t>(i)] = L > 0 ? Eigen::Vector2d(v / L) : Eigen::Vector2d(1, 0);
+  }
+  return nn;
+}
+
+/// Column index c of C columns: wrapped round a closed curve, clamped to an open one's ends.
+int column(int c, int C, bool closed) { return closed ? ((c % C) + C) % C : std::clamp(c, 0, C - 1); }
+
 /// Gaussian kernel of sigma (in samples), radius 3 sigma, normalised.
 std::vector<double> gaussian(double sigma) {
   if (!(sigma > 0.3)) return {1.0};
@@ -101,8 +152,8 @@ struct Grid2 {
 };
 
 /// Smooths along the normal (clamped ends) with kernel kn and across columns
-/// (circular) with kernel kc.
-Grid2 smooth(const Grid2& g, const std::vector<double>& kn, const std::vector<double>& kc) {
+/// (circular for a closed curve, clamped for an open one) with kernel kc.
+Grid2 smooth(const Grid2& g, const std::vector<double>& kn, const std::vector<double>& kc, bool closed) {
   Grid2 a = g, b = g;
   const int rn = static_cast<int>(kn.size() / 2), rc = static_cast<int>(kc.size() / 2);
   for (int c = 0; c < g.C; ++c)
@@ -114,7 +165,7 @@ Grid2 smooth(const Grid2& g, const std::vector<double>& kn, const std::vector<do
   for (int c = 0; c < g.C; ++c)
     for (int m = 0; m < g.M; ++m) {
       double s = 0;
-      for (int k = -rc; k <= rc; ++k) s += kc[static_cast<size_t>(k + rc)] * a.at(((c + k) % g.C + g.C) % g.C, m);
+      for (int k = -rc; k <= rc; ++k) s += kc[static_cast<size_t>(k + rc)] * a.at(column(c + k, g.C, closed), m);
       b.at(c, m) = s;
     }
   return b;
@@ -172,6 +223,41 @@ std::vector<int> closed_dp(const Grid2& score, int first, int max_jump, double j
     best_path[static_cast<size_t>(col(0))] = s0;
   }
   return best_path;
+}
+
+/// The open path (first column to last, no closing) maximising the same
+/// objective as closed_dp, exactly: one forward pass, the best last state.
+std::vector<int> open_dp(const Grid2& score, int max_jump, double jump_penalty) {
+  const int C = score.C, S = score.M;
+  std::vector<double> prev(static_cast<size_t>(S)), cur(static_cast<size_t>(S));
+  std::vector<int> back(static_cast<size_t>(C) * S, -1);
+  auto sc = [&](int c, int s) {
+    const double v = score.at(c, s);
+    return std::isfinite(v) ? v : -1e3;
+  };
+  for (int s = 0; s < S; ++s) prev[static_cast<size_t>(s)] = sc(0, s);
+  for (int c = 1; c < C; ++c) {
+    for (int s = 0; s < S; ++s) {
+      double b = kNegInf;
+      int arg = -1;
+      for (int d = -max_jump; d <= max_jump; ++d) {
+        const int t = s + d;
+        if (t < 0 || t >= S) continue;
+        const double v = prev[static_cast<size_t>(t)] - jump_penalty * d * d;
+        if (v > b) b = v, arg = t;
+      }
+      cur[static_cast<size_t>(s)] = b + sc(c, s);
+      back[static_cast<size_t>(c) * S + s] = arg;
+    }
+    std::swap(prev, cur);
+  }
+  int s = static_cast<int>(std::max_element(prev.begin(), prev.end()) - prev.begin());
+  std::vector<int> path(static_cast<size_t>(C));
+  for (int c = C - 1; c >= 0; --c) {
+    path[static_cast<size_t>(c)] = s;
+    if (c > 0) s = back[static_cast<size_t>(c) * S + s];
+  }
+  return path;
 }
 
 void check_options(const BoundaryDetectorOptions& o) {
@@ -318,23 +404,22 @@ std::vector<Eigen::Vector2d> surface_prior(const MeshSlicer& surface, const Slic
   return out;
 }
 
-BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eigen::Vector2d>& prior,
-                                 const BoundaryDetectorOptions& o, const BeamModel* beam) {
-  check_options(o);
-  if (prior.size() < 3) throw std::invalid_argument("boundary detector: the prior needs >= 3 points");
-  if (!(closed_length(prior) >= 3.0)) throw std::invalid_argument("boundary detector: the prior is under 3 mm long");
-  for (const auto& p : prior)
-    if (!p.allFinite()) throw std::invalid_argument("boundary detector: the prior has a non-finite point");
+namespace {
+
+void check_image(const SliceImage& image) {
   const size_t npx = static_cast<size_t>(image.grid.width) * static_cast<size_t>(image.grid.height);
   if (image.grid.width < 2 || image.grid.height < 2 || image.pixels.size() != npx ||
       (!image.raw.empty() && image.raw.size() != npx) || !(image.grid.spacing > 0))
     throw std::invalid_argument("boundary detector: the image's pixels do not match its grid");
+}
 
-  BoundaryProposal result;
+/// The detector proper, on the columns already in result.trace (prior and
+/// normal): closed (wrapped round) or open (ends clamped).
+void detect_on_columns(const SliceImage& image, const BoundaryDetectorOptions& o, const BeamModel* beam, bool closed,
+                       BoundaryProposal& result) {
   BoundaryTrace& tr = result.trace;
-  tr.prior = resample_closed(prior, o.column_spacing_mm);
+  tr.closed = closed;
   const int C = static_cast<int>(tr.prior.size());
-  tr.normal = outward_normals(tr.prior, std::max(1, static_cast<int>(std::lround(1.0 / o.column_spacing_mm))));
 
   // Profiles: M positions from -(band + window) to +(band + window).
   const int half_band = static_cast<int>(std::lround(o.band_mm / o.step_mm));
@@ -367,8 +452,8 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
   const double level = std::max(1e-6, percentile(all, 0.7));
 
   const std::vector<double> kc = gaussian(1.0 / o.column_spacing_mm);
-  const Grid2 fine = smooth(prof, gaussian(o.fine_scale_mm / o.step_mm), kc);
-  const Grid2 coarse = smooth(prof, gaussian(o.coarse_scale_mm / o.step_mm), kc);
+  const Grid2 fine = smooth(prof, gaussian(o.fine_scale_mm / o.step_mm), kc, closed);
+  const Grid2 coarse = smooth(prof, gaussian(o.coarse_scale_mm / o.step_mm), kc, closed);
 
   // Beam weights |cos(beam, normal)| per column (1 without a beam).
   std::vector<double> cosw(static_cast<size_t>(C), 0.5);
@@ -399,7 +484,7 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
     }
     for (int c = 0; c < C; ++c) {
       double s = 0;
-      for (int d = -2; d <= 2; ++d) s += w[static_cast<size_t>(((c + d) % C + C) % C)] / 5.0;
+      for (int d = -2; d <= 2; ++d) s += w[static_cast<size_t>(column(c + d, C, closed))] / 5.0;
       cosw[static_cast<size_t>(c)] = s;
     }
   }
@@ -446,8 +531,8 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
   const int max_jump = std::max(1, static_cast<int>(std::floor(o.max_slope * o.column_spacing_mm / o.step_mm + 1e-9)));
   const double slope_per_state = o.step_mm / o.column_spacing_mm;
   const double jump_penalty = o.smoothness * slope_per_state * slope_per_state;
-  const std::vector<int> pf = closed_dp(sf, first, max_jump, jump_penalty);
-  const std::vector<int> pc = closed_dp(scs, first, max_jump, jump_penalty);
+  const std::vector<int> pf = closed ? closed_dp(sf, first, max_jump, jump_penalty) : open_dp(sf, max_jump, jump_penalty);
+  const std::vector<int> pc = closed ? closed_dp(scs, first, max_jump, jump_penalty) : open_dp(scs, max_jump, jump_penalty);
 
   // Offsets (sub-step by a parabola on the fine score), lightly smoothed along the path.
   std::vector<double> off(static_cast<size_t>(C));
@@ -464,7 +549,8 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
   tr.offset.resize(static_cast<size_t>(C));
   for (int c = 0; c < C; ++c)
     tr.offset[static_cast<size_t>(c)] =
-        0.25 * off[static_cast<size_t>((c + C - 1) % C)] + 0.5 * off[static_cast<size_t>(c)] + 0.25 * off[static_cast<size_t>((c + 1) % C)];
+        0.25 * off[static_cast<size_t>(column(c - 1, C, closed))] + 0.5 * off[static_cast<size_t>(c)] +
+        0.25 * off[static_cast<size_t>(column(c + 1, C, closed))];
 
   // The raw speckle's coefficient of variation outside, per column (3 columns x the outside window).
   std::vector<double> cv(static_cast<size_t>(C), 0.0);
@@ -473,7 +559,7 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
     double s = 0, s2 = 0;
     int n = 0;
     for (int dc = -1; dc <= 1; ++dc) {
-      const int cc = ((c + dc) % C + C) % C;
+      const int cc = column(c + dc, C, closed);
       for (int k = gap; k <= half_win; ++k) {
         const double v = rawp.at(cc, m + k);
         s += v, s2 += v * v, ++n;
@@ -522,7 +608,7 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
   // A running median over 5 columns (+-1 mm) against single-column flicker.
   for (int c = 0; c < C; ++c) {
     double w[5];
-    for (int d = -2; d <= 2; ++d) w[d + 2] = raw_conf[static_cast<size_t>(((c + d) % C + C) % C)];
+    for (int d = -2; d <= 2; ++d) w[d + 2] = raw_conf[static_cast<size_t>(column(c + d, C, closed))];
     std::nth_element(w, w + 2, w + 5);
     tr.confidence[static_cast<size_t>(c)] = std::min(w[2], raw_conf[static_cast<size_t>(c)] + 0.15);
   }
@@ -537,7 +623,18 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
       break;
     }
   std::vector<std::vector<int>> runs;
-  if (start < 0) {
+  if (!closed) {
+    // Open: the stretches in order, from the first column to the last.
+    std::vector<int> r;
+    for (int c = 0; c <= C; ++c) {
+      if (c < C && ok[static_cast<size_t>(c)]) {
+        r.push_back(c);
+      } else if (!r.empty()) {
+        runs.push_back(r);
+        r.clear();
+      }
+    }
+  } else if (start < 0) {
     // Confident all round: one run, opened at the least confident column.
     int worst = 0;
     for (int c = 1; c < C; ++c)
@@ -575,6 +672,41 @@ BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eige
   }
   std::stable_sort(result.runs.begin(), result.runs.end(),
                    [](const ProposedRun& a, const ProposedRun& b) { return a.length_mm > b.length_mm; });
+}
+
+}  // namespace
+
+BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eigen::Vector2d>& prior,
+                                 const BoundaryDetectorOptions& o, const BeamModel* beam) {
+  check_options(o);
+  if (prior.size() < 3) throw std::invalid_argument("boundary detector: the prior needs >= 3 points");
+  if (!(closed_length(prior) >= 3.0)) throw std::invalid_argument("boundary detector: the prior is under 3 mm long");
+  for (const auto& p : prior)
+    if (!p.allFinite()) throw std::invalid_argument("boundary detector: the prior has a non-finite point");
+  check_image(image);
+
+  BoundaryProposal result;
+  BoundaryTrace& tr = result.trace;
+  tr.prior = resample_closed(prior, o.column_spacing_mm);
+  tr.normal = outward_normals(tr.prior, std::max(1, static_cast<int>(std::lround(1.0 / o.column_spacing_mm))));
+  detect_on_columns(image, o, beam, true, result);
+  return result;
+}
+
+BoundaryProposal detect_boundary_open(const SliceImage& image, const std::vector<Eigen::Vector2d>& curve,
+                                      const BoundaryDetectorOptions& o, const BeamModel* beam) {
+  check_options(o);
+  if (curve.size() < 2) throw std::invalid_argument("boundary detector: the open curve needs >= 2 points");
+  for (const auto& p : curve)
+    if (!p.allFinite()) throw std::invalid_argument("boundary detector: the open curve has a non-finite point");
+  if (!(open_length(curve) >= 1.0)) throw std::invalid_argument("boundary detector: the open curve is under 1 mm long");
+  check_image(image);
+
+  BoundaryProposal result;
+  BoundaryTrace& tr = result.trace;
+  tr.prior = resample_open(curve, o.column_spacing_mm);
+  tr.normal = right_normals(tr.prior, std::max(1, static_cast<int>(std::lround(1.0 / o.column_spacing_mm))));
+  detect_on_columns(image, o, beam, false, result);
   return result;
 }
 

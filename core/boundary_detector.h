@@ -14,6 +14,8 @@
 // a coarse profile smoothing; confidence = contrast x margin x stability x
 // echo (shadow / drop-out) x capsule (absent where the beam meets the
 // boundary head-on: a faded boundary), each a smooth ramp to [0, 1].
+// detect_boundary_open is the same along an open curve (a user's stroke, for
+// core/contour_snap.h), its ends clamped instead of wrapped round.
 //
 // Frames:
 //   world  — LPS mm (core/volume.h): BeamModel, ProposedRun::world, priors cut from meshes
@@ -102,11 +104,20 @@ struct ProposedRun {
   double mean_confidence = 0;
 };
 
-/// The whole closed DP path with every column's parts of the confidence, for
-/// snapping, diagnostics and tests. Plane mm.
+/// The whole DP path (closed, or open for detect_boundary_open) with every
+/// column's parts of the confidence, for snapping, diagnostics and tests.
+/// Plane mm.
 struct BoundaryTrace {
-  std::vector<Eigen::Vector2d> prior;    ///< the prior resampled: one point per column, counter-clockwise
-  std::vector<Eigen::Vector2d> normal;   ///< unit outward normals there
+  bool closed = true;                    ///< false: from detect_boundary_open (the columns run from the curve's first point to its last)
+  /// The prior resampled at equal arc-length steps, one point per column:
+  /// closed, counter-clockwise, C columns from its first point (after
+  /// orienting) at arc length k L / C; open, in the curve's own direction,
+  /// C columns at k L / (C - 1), both ends included.
+  std::vector<Eigen::Vector2d> prior;
+  /// Unit normals there: outward for a closed prior; to the right of the
+  /// direction of travel for an open one (the side where the detector
+  /// expects the brighter outside).
+  std::vector<Eigen::Vector2d> normal;
   std::vector<double> offset;            ///< the path's offset along the normal, mm
   std::vector<Eigen::Vector2d> point;    ///< prior + offset * normal
   std::vector<double> confidence;        ///< combined, [0, 1]
@@ -129,6 +140,21 @@ struct BoundaryProposal {
 /// image whose pixel count does not match its grid, or bad options.
 BoundaryProposal detect_boundary(const SliceImage& image, const std::vector<Eigen::Vector2d>& prior,
                                  const BoundaryDetectorOptions& options = {}, const BeamModel* beam = nullptr);
+
+/// The open-curve mode, for snapping a stroke (core/contour_snap.h): the
+/// same detection along an open polyline `curve` (plane mm, >= 2 points,
+/// >= 1 mm long), with the columns from its first point to its last (both
+/// included) and everything that wraps round a closed prior (smoothing
+/// across columns, the DP, the running median, the runs) clamped at the
+/// ends instead. The DP path is open: exact, with free ends. The outside
+/// (dark inside, capsule, brighter outside) is to the RIGHT of the
+/// direction of travel (u to the right, v up), as on a counter-clockwise
+/// closed prior; the curve is not reoriented: reverse it to look the other
+/// way. Runs come in the curve's direction, longest first. Throws
+/// std::invalid_argument for < 2 points, a non-finite point, a curve under
+/// 1 mm long, an image that does not match its grid, or bad options.
+BoundaryProposal detect_boundary_open(const SliceImage& image, const std::vector<Eigen::Vector2d>& curve,
+                                      const BoundaryDetectorOptions& options = {}, const BeamModel* beam = nullptr);
 
 /// A prior from 2 or 3 points the user clicked on the boundary (plane mm):
 /// 2 points: the circle with them as a diameter. 3 points: the ellipse

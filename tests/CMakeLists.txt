@@ -164,3 +164,4 @@ add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.s
 # --- issue 12: assisted contouring (speckle reduction, boundary detector) ----
 trusmesh_test(speckle_test SOURCES speckle_test.cpp LIBS trusmesh_io trusmesh_core)
 trusmesh_test(boundary_detector_test SOURCES boundary_detector_test.cpp LIBS trusmesh_io trusmesh_core)
+trusmesh_test(contour_snap_test SOURCES contour_snap_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 12: snapping strokes (core/contour_snap.h)

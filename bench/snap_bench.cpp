@@ -1,0 +1,315 @@
+// Snapping a stroke (issue 12, core/contour_snap.h, docs/assist.md
+// "Snapping"): the time of one snap, and the same measurement as
+// tests/contour_snap_test.cpp over several phantoms.
+//   build/bench/snap_bench --benchmark_min_time=1       the benchmarks
+//   build/bench/snap_bench study [SEEDS=5] [SPACING_MM=0.55] [SIGMA_MM=1] [DETECTOR=snap|default]
+// (SIGMA_MM: the wobble, 0 = strokes exactly on the truth's cut; DETECTOR:
+// snap_detector_options() or BoundaryDetectorOptions' defaults.)
+// Input: the phantom at PhantomDifficulty::clinical. Benchmarks: seed 4 at
+// its default 0.35 mm voxels, the plane across the probe axis through the
+// gland's centre, a 30 mm stroke = the truth's cut on the longest visible
+// stretch with a smooth hand wobble (sigma 1 mm, correlation 5 mm, the
+// model of core/shapes.cpp's hand noise). Study: per seed, 7 planes through
+// the gland; open strokes of up to 30 mm on every visible stretch of the
+// truth's cut (>= 16 mm) with that wobble, drawn either way round, scored
+// where PhantomVisibility says the boundary is visible (the in-plane
+// distance to the cut); strokes along every invisible stretch (>= 8 mm),
+// scored where it is invisible (how many points moved, by how much); and
+// 25 mm strokes over tissue 8 mm outside the gland, away from the bladder,
+// shadows and faded sectors (how many moved). Median speckle reduction and
+// the probe's beam throughout, as the studio would.
+#include "core/contour_snap.h"
+#include "core/mesh_slicer.h"
+#include "core/phantom.h"
+#include "io/speckle.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+
+namespace {
+
+using namespace trusmesh;
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::vector<Eigen::Vector2d> wobble(const std::vector<Eigen::Vector2d>& line, const std::vector<Eigen::Vector2d>& normal,
+                                    double sigma, double corr_mm, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
+  const double s_half = sigma / std::sqrt(2.0);
+  const double offset = s_half * g(rng);
+  constexpr int kFeatures = 32;
+  double omega[kFeatures], phi[kFeatures];
+  for (int k = 0; k < kFeatures; ++k) omega[k] = g(rng) / corr_mm, phi[k] = phase(rng);
+  std::vector<Eigen::Vector2d> out = line;
+  double s = 0;
+  for (size_t i = 0; i < line.size(); ++i) {
+    if (i > 0) s += (line[i] - line[i - 1]).norm();
+    double smooth = 0;
+    for (int k = 0; k < kFeatures; ++k) smooth += std::cos(omega[k] * s + phi[k]);
+    out[i] += (offset + s_half * smooth * std::sqrt(2.0 / kFeatures)) * normal[i];
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector2d> normals(const std::vector<Eigen::Vector2d>& c) {
+  const size_t n = c.size();
+  std::vector<Eigen::Vector2d> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d t = c[(i + 1) % n] - c[(i + n - 1) % n];
+    out[i] = Eigen::Vector2d(t.y(), -t.x()).normalized();
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector2d> resample_loop(const std::vector<Eigen::Vector2d>& c, double step) {
+  double L = 0;
+  for (size_t i = 0; i < c.size(); ++i) L += (c[(i + 1) % c.size()] - c[i]).norm();
+  const int m = static_cast<int>(std::lround(L / step));
+  std::vector<Eigen::Vector2d> out;
+  size_t seg = 0;
+  double start = 0, len = (c[1] - c[0]).norm();
+  for (int k = 0; k < m; ++k) {
+    const double t = k * L / m;
+    while (t > start + len && seg + 1 < c.size()) start += len, ++seg, len = (c[(seg + 1) % c.size()] - c[seg]).norm();
+    const double f = len > 0 ? std::clamp((t - start) / len, 0.0, 1.0) : 0.0;
+    out.push_back(c[seg] + f * (c[(seg + 1) % c.size()] - c[seg]));
+  }
+  return out;
+}
+
+double to_loop(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& p) {
+  double best = 1e18;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const Eigen::Vector2d a = loop[i], ab = loop[(i + 1) % loop.size()] - a;
+    const double t = std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
+
+Phantom clinical(unsigned seed, double spacing) {
+  PhantomOptions o;
+  apply_difficulty(o, PhantomDifficulty::Clinical);
+  o.seed = seed;
+  o.spacing_mm = spacing;
+  o.mesh_resolution = 48;
+  o.threads = 2;
+  return make_phantom(o);
+}
+
+std::vector<SlicePlane> planes(const Phantom& ph) {
+  const Eigen::Vector3d c = ph.metadata.center, a = ph.metadata.probe_axis;
+  std::vector<SlicePlane> out;
+  for (const auto& [o, n] : std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>{
+           {c, a}, {c + 8.0 * a, a}, {c - 8.0 * a, a}, {c, Eigen::Vector3d::UnitX()}, {c, Eigen::Vector3d::UnitY()},
+           {c, Eigen::Vector3d(0.5, 0.2, 1.0)}, {c, Eigen::Vector3d(-0.6, 0.4, 0.7)}})
+    out.push_back(SlicePlane::from_plane(Plane{o, n.normalized()}));
+  return out;
+}
+
+SnapResult snap(const Phantom& ph, const SlicePlane& plane, const std::vector<Eigen::Vector2d>& stroke, bool closed,
+                const SnapOptions& opt = {}) {
+  SliceImage im = sample_slice(ph.volume, plane, snap_grid(stroke, opt));
+  reduce_speckle(SpeckleFilter::median, im.pixels, im.grid.width, im.grid.height, im.grid.spacing);
+  const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
+  return snap_stroke(im, stroke, closed, opt, &beam);
+}
+
+bool inside(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+  bool in = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
+        p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
+      in = !in;
+  return in;
+}
+
+/// Stretches [first, last] of loop indices (last may pass the end: wrap)
+/// where visible == want, at least min_mm long (points every 0.4 mm).
+std::vector<std::pair<int, int>> stretches(const std::vector<bool>& visible, bool want, double min_mm) {
+  const int n = static_cast<int>(visible.size());
+  int start = -1;
+  for (int i = 0; i < n; ++i)
+    if (visible[static_cast<size_t>(i)] != want) {
+      start = i;
+      break;
+    }
+  if (start < 0) return {{0, n - 1}};
+  std::vector<std::pair<int, int>> out;
+  int first = -1;
+  for (int k = 1; k <= n; ++k) {
+    const int i = start + k;
+    const bool v = visible[static_cast<size_t>(i % n)] == want;
+    if (v && first < 0) first = i;
+    if ((!v || k == n) && first >= 0) {
+      const int last = v ? i : i - 1;
+      if ((last - first) * 0.4 >= min_mm) out.push_back({first, last});
+      first = -1;
+    }
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector2d> piece(const std::vector<Eigen::Vector2d>& loop, int first, int last) {
+  std::vector<Eigen::Vector2d> out;
+  for (int i = first; i <= last; ++i) out.push_back(loop[static_cast<size_t>(i) % loop.size()]);
+  return out;
+}
+
+int study(int seeds, double spacing, double sigma, const SnapOptions& opt) {
+  std::printf("seed | visible: points, drawn mm, snapped mm, signed of the moved (+ outside), moved %% | invisible: points, "
+              "moved %%, mean shift mm | tissue: points, moved %%\n");
+  double all_before = 0, all_after = 0;
+  long all_vis = 0, all_hid = 0, all_hid_moved = 0, all_t = 0, all_t_moved = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const Phantom ph = clinical(static_cast<unsigned>(seed), spacing);
+    const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
+    const MeshSlicer slicer(ph.truth);
+    long nv = 0, mv = 0, nh = 0, mh = 0, nt = 0, mt = 0;
+    double before = 0, after = 0, shift = 0, signed_moved = 0;
+    unsigned wseed = 100;
+    for (const SlicePlane& plane : planes(ph)) {
+      const std::vector<Eigen::Vector2d> loop = resample_loop(surface_prior(slicer, plane), 0.4);
+      const std::vector<Eigen::Vector2d> nn = normals(loop);
+      std::vector<bool> visible;
+      for (const auto& p : loop) visible.push_back(vis.visible(plane.to_world(p)));
+      auto stroke_of = [&](int first, int last) {
+        std::vector<Eigen::Vector2d> s = wobble(piece(loop, first, last), piece(nn, first, last), sigma, 5.0, wseed);
+        if (wseed++ % 2) std::reverse(s.begin(), s.end());
+        return s;
+      };
+      for (const auto& [first, last] : stretches(visible, true, 16.0)) {
+        const int len = std::min(last - first, 75);
+        const int start = first + (last - first - len) / 2;
+        const SnapResult r = snap(ph, plane, stroke_of(start, start + len), false, opt);
+        for (size_t i = 0; i < r.plane.size(); ++i) {
+          if (!vis.visible(r.world[i])) continue;
+          ++nv, mv += r.moved[i];
+          before += to_loop(loop, r.drawn[i]), after += to_loop(loop, r.plane[i]);
+          if (r.moved[i]) signed_moved += (inside(loop, r.plane[i]) ? -1 : 1) * to_loop(loop, r.plane[i]);
+        }
+      }
+      for (const auto& [first, last] : stretches(visible, false, 8.0)) {
+        const SnapResult r = snap(ph, plane, stroke_of(first, last), false, opt);
+        for (size_t i = 0; i < r.plane.size(); ++i) {
+          if (vis.visible(r.world[i]) || vis.visible(plane.to_world(r.drawn[i]))) continue;
+          ++nh, mh += r.moved[i], shift += (r.plane[i] - r.drawn[i]).norm();
+        }
+      }
+      const std::vector<Eigen::Vector2d> far = offset_curve(loop, 8.0);
+      const std::vector<Eigen::Vector2d> fn = normals(far);
+      std::vector<Eigen::Vector2d> line, ln;
+      for (size_t i = 0; i < far.size() && line.size() < 62; ++i) {
+        const Eigen::Vector3d w = plane.to_world(far[i]);
+        const PhantomScene& sc = ph.scene;
+        const bool near_bladder =
+            sc.bladder_radii.minCoeff() > 0 &&
+            ((w - sc.bladder_center).cwiseQuotient(sc.bladder_radii).norm() - 1.0) * sc.bladder_radii.minCoeff() < 6.0;
+        if (!sc.in_fan(w, 4.0) || sc.transmission(w) < 0.95 || vis.at(w).fade > 0.05 || near_bladder) {
+          line.clear(), ln.clear();
+          continue;
+        }
+        line.push_back(far[i]), ln.push_back(fn[i]);
+      }
+      if (line.size() >= 62) {
+        const SnapResult r = snap(ph, plane, wobble(line, ln, sigma, 5.0, wseed++), false, opt);
+        for (size_t i = 0; i < r.plane.size(); ++i) ++nt, mt += r.moved[i];
+      }
+    }
+    std::printf("%4d | %5ld %.3f %.3f %+.3f %5.1f | %5ld %5.1f %.3f | %5ld %5.1f\n", seed, nv, before / std::max(1L, nv),
+                after / std::max(1L, nv), signed_moved / std::max(1L, mv), 100.0 * mv / std::max(1L, nv), nh, 100.0 * mh / std::max(1L, nh),
+                shift / std::max(1L, nh), nt, 100.0 * mt / std::max(1L, nt));
+    all_before += before, all_after += after, all_vis += nv, all_hid += nh, all_hid_moved += mh, all_t += nt, all_t_moved += mt;
+  }
+  std::printf(" all | %5ld %.3f %.3f       | %5ld %5.1f       | %5ld %5.1f\n", all_vis, all_before / std::max(1L, all_vis),
+              all_after / std::max(1L, all_vis), all_hid, 100.0 * all_hid_moved / std::max(1L, all_hid), all_t,
+              100.0 * all_t_moved / std::max(1L, all_t));
+  return 0;
+}
+
+// --- benchmarks -------------------------------------------------------------
+
+struct Setup {
+  Phantom ph;
+  SlicePlane plane;
+  std::vector<Eigen::Vector2d> stroke;
+};
+
+const Setup& setup() {
+  static const Setup s = [] {
+    Setup st{clinical(4, 0.35), {}, {}};
+    st.plane = SlicePlane::from_plane(Plane{st.ph.metadata.center, st.ph.metadata.probe_axis});
+    const PhantomVisibility vis(st.ph.shape, st.ph.scene, st.ph.options);
+    const MeshSlicer slicer(st.ph.truth);
+    const std::vector<Eigen::Vector2d> loop = resample_loop(surface_prior(slicer, st.plane), 0.4);
+    std::vector<bool> visible;
+    for (const auto& p : loop) visible.push_back(vis.visible(st.plane.to_world(p)));
+    std::pair<int, int> best{0, 75};
+    for (const auto& r : stretches(visible, true, 16.0))
+      if (r.second - r.first > best.second - best.first) best = r;
+    const int len = std::min(best.second - best.first, 75);  // 30 mm
+    const int start = best.first + (best.second - best.first - len) / 2;
+    st.stroke = wobble(piece(loop, start, start + len), piece(normals(loop), start, start + len), 1.0, 5.0, 7);
+    return st;
+  }();
+  return s;
+}
+
+// Arg 0: snap_stroke alone on an already sampled, median-filtered slice;
+// 1: sampling the stroke's grid + median + snap (what a stroke costs).
+void BM_SnapStroke(benchmark::State& state) {
+  const Setup& s = setup();
+  const BeamModel beam{s.ph.metadata.probe_origin, s.ph.metadata.probe_axis};
+  const SliceGrid grid = snap_grid(s.stroke);
+  SliceImage pre = sample_slice(s.ph.volume, s.plane, grid);
+  reduce_speckle(SpeckleFilter::median, pre.pixels, grid.width, grid.height, grid.spacing);
+  double moved = 0;
+  for (auto _ : state) {
+    SnapResult r;
+    if (state.range(0) == 0) {
+      r = snap_stroke(pre, s.stroke, false, {}, &beam);
+    } else {
+      SliceImage im = sample_slice(s.ph.volume, s.plane, grid);
+      reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);
+      r = snap_stroke(im, s.stroke, false, {}, &beam);
+    }
+    moved = r.moved_fraction;
+    benchmark::DoNotOptimize(r.plane.data());
+  }
+  state.SetLabel(state.range(0) ? "sample + median + snap" : "snap only");
+  state.counters["points"] = static_cast<double>(snap_stroke(pre, s.stroke, false, {}, &beam).plane.size());
+  state.counters["pixels"] = static_cast<double>(grid.width) * grid.height;
+  state.counters["moved"] = moved;
+}
+BENCHMARK(BM_SnapStroke)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "study") == 0) {
+    const int seeds = argc >= 3 ? std::atoi(argv[2]) : 5;
+    const double spacing = argc >= 4 ? std::atof(argv[3]) : 0.55;
+    const double sigma = argc >= 5 ? std::atof(argv[4]) : 1.0;
+    const std::string det = argc >= 6 ? argv[5] : "snap";
+    if (seeds < 1 || !(spacing >= 0.1 && spacing <= 2.0) || !(sigma >= 0) || (det != "snap" && det != "default")) {
+      std::fprintf(stderr, "usage: snap_bench study [SEEDS >= 1] [SPACING_MM in 0.1..2] [SIGMA_MM >= 0] [snap|default]\n");
+      return 2;
+    }
+    SnapOptions opt;
+    if (det == "default") opt.detector = BoundaryDetectorOptions{};
+    return study(seeds, spacing, sigma, opt);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
