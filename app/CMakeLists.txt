@@ -13,6 +13,7 @@ add_executable(trusmesh
   cli/cmd_study.cpp
   cli/cmd_info.cpp
   cli/cmd_prior.cpp
+  cli/cmd_assist.cpp
   cli/truth.cpp
   cli/validators.cpp
 )

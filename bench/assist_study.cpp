@@ -2,22 +2,33 @@
 // over seeds (issue 12, docs/assist.md): the same planes, priors and scoring
 // as tests/boundary_detector_test.cpp, as a table.
 //   build/bench/assist_study [SEEDS=5] [SPACING_MM=0.5] [DIFFICULTY=none|easy|clinical|hard]
+//   build/bench/assist_study --loop [SEEDS=5] [SPACING_MM=0.5] [DIFFICULTY=clinical] [PLANES=8]
+// --loop runs the assist loop (core/assist.h) from 2 of the demo session's
+// contours and scores it (the end-to-end target, docs/assist.md); with
+// TRUSMESH_ASSIST_VERBOSE=1 (or 2) it prints every plane and run (and the
+// bad points); TRUSMESH_ASSIST_BEAM_COS, _TRIM, _BAND, _MIN_CONFIDENCE and
+// _NO_PRIOR override AssistOptions for experiments.
 // Per seed: 7 planes through the gland x 3 priors (the truth's cut inflated
 // and deflated by 3 mm, an ellipse through 3 of its points), sampled at
 // 0.3 mm, median speckle reduction, detection with the probe's beam.
 //   within 1 mm — returned points within 1 mm of the true surface
-//   hidden      — returned points in a faded sector's cone (within its
-//                 half-angle about the gland centre) or in a calcification's
-//                 shadow (the beam from the probe axis passes within 1.1
-//                 radius of the spot before the point), from the metadata
-//   coverage    — the truth's cut, where in the fan and not hidden (sectors,
-//                 shadows widened to 2 radii), within 1.5 mm of a returned point
+//   hidden      — returned points where the phantom's visibility query
+//                 (core/phantom_visibility.h: faded sectors, calcification
+//                 shadows, the grazing beam, outside the fan) says the
+//                 boundary cannot be made out
+//   coverage    — the truth's cut where visible (the same query), within
+//                 1.5 mm of a returned point
+#include "core/assist.h"
 #include "core/boundary_detector.h"
+#include "core/evaluate.h"
 #include "core/mesh_slicer.h"
 #include "core/phantom.h"
 #include "core/surface_distance.h"
+#include "io/shape_model_io.h"
 #include "io/speckle.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,25 +37,6 @@
 using namespace trusmesh;
 
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-bool hidden(const PhantomMetadata& md, const Eigen::Vector3d& p, double widen) {
-  const Eigen::Vector3d d = (p - md.center).normalized();
-  for (const auto& s : md.faded_sectors)
-    if (std::acos(std::clamp(d.dot(s.axis), -1.0, 1.0)) < s.half_angle_deg * kDeg) return true;
-  const Eigen::Vector3d a = md.probe_axis.normalized();
-  const Eigen::Vector3d foot = md.probe_origin + (p - md.probe_origin).dot(a) * a;
-  const double depth = (p - foot).norm();
-  if (depth < 1e-9) return false;
-  const Eigen::Vector3d u = (p - foot) / depth;
-  for (const auto& s : md.calcifications) {
-    const Eigen::Vector3d q = s.center - foot;
-    const double t = q.dot(u);
-    if (t > 0 && t < depth && (q - t * u).norm() < widen * s.radius_mm) return true;
-  }
-  return false;
-}
 
 std::vector<Eigen::Vector2d> three_points(const std::vector<Eigen::Vector2d>& cut) {
   size_t a = 0, b = 0;
@@ -63,9 +55,130 @@ std::vector<Eigen::Vector2d> three_points(const std::vector<Eigen::Vector2d>& cu
   return {cut[a], cut[b], cut[c]};
 }
 
+bool set_difficulty(PhantomOptions& o, const std::string& difficulty) {
+  if (difficulty == "easy") apply_difficulty(o, PhantomDifficulty::Easy);
+  else if (difficulty == "clinical") apply_difficulty(o, PhantomDifficulty::Clinical);
+  else if (difficulty == "hard") apply_difficulty(o, PhantomDifficulty::Hard);
+  else if (difficulty != "none") {
+    std::fprintf(stderr, "assist_study: difficulty '%s' is not none, easy, clinical or hard\n", difficulty.c_str());
+    return false;
+  }
+  return true;
+}
+
+/// With TRUSMESH_ASSIST_VERBOSE set: per plane, the prior's distance to the
+/// truth and each accepted run's precision, invisible share and confidence.
+void print_planes(const AssistResult& r, const Phantom& ph, const PhantomVisibility& vis) {
+  const SurfaceDistance d(ph.truth);
+  for (const auto& p : r.planes) {
+    const SlicePlane sp(p.plane.origin, p.e1, p.e2);
+    double pm = 0, px = 0;
+    for (const auto& q : p.prior) {
+      const double x = d.distance(sp.to_world(q));
+      pm += x / p.prior.size();
+      px = std::max(px, x);
+    }
+    std::printf("  plane %d: support %.1f mm, prior %.0f mm (from the truth: mean %.2f, max %.2f mm), normal (%.2f %.2f %.2f) %s\n",
+                p.step, p.target_support_mm, p.prior_mm, pm, px, p.plane.normal.x(), p.plane.normal.y(), p.plane.normal.z(),
+                p.skipped.c_str());
+    for (int id : p.accepted_ids) {
+      const Contour* c = nullptr;
+      for (const auto& k : r.session.contours)
+        if (k.id == id) c = &k;
+      long n = 0, w = 0, h = 0;
+      double mc = 0, dm = 0;
+      for (size_t k = 0; k < c->points.size(); ++k) {
+        const double x = d.distance(c->points[k]);
+        ++n, dm += x, mc += c->confidence[k];
+        if (x <= 1) ++w;
+        if (!vis.visible(c->points[k])) ++h;
+      }
+      std::printf("    run %d: %ld points, %.0f%% within 1 mm, %.0f%% invisible, mean distance %.2f mm, confidence %.2f\n", id,
+                  n, 100.0 * w / n, 100.0 * h / n, dm / n, mc / n);
+      if (std::getenv("TRUSMESH_ASSIST_VERBOSE") && std::string(std::getenv("TRUSMESH_ASSIST_VERBOSE")) == "2")
+        for (size_t k = 0; k < c->points.size(); k += 3) {
+          const double x = d.distance(c->points[k]);
+          const BoundaryVisibility b = vis.at(c->points[k]);
+          if (x > 1 || !b.visible)
+            std::printf("      point %zu: %.2f mm, confidence %.2f, contrast %.2f, cos %.2f, %s\n", k, x, c->confidence[k],
+                        b.contrast, b.cos_incidence, b.why().c_str());
+        }
+    }
+  }
+}
+
+/// --loop: the end-to-end target of issue 12. Per seed: the demo session's
+/// first contour and the first one on a plane >= 45 degrees from it (two
+/// hand-drawn partial contours), then the assist loop (core/assist.h) with
+/// PLANES planes, median speckle reduction and the beam; the accepted points
+/// scored against the truth and the visibility query, the final surface as
+/// `trusmesh eval` scores it (mean, Hausdorff, Dice at 0.25 mm).
+int loop_study(int seeds, double spacing, const std::string& difficulty, int planes) {
+  std::printf("seed  contours  accepted_mm  points  within1mm  invisible  coverage  mean_mm  hausdorff_mm  dice    "
+              "2-contour: mean  hausdorff  dice   seconds\n");
+  long all_points = 0, all_within = 0, all_hidden = 0;
+  double all_visible = 0, all_covered = 0, sum_mean = 0, sum_h = 0, sum_d = 0, worst_mean = 0, worst_h = 0, worst_d = 1;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    PhantomOptions o;
+    if (!set_difficulty(o, difficulty)) return 2;
+    o.seed = static_cast<unsigned>(seed);
+    o.spacing_mm = spacing;
+    o.mesh_resolution = 48;
+    o.threads = 2;
+    const Phantom ph = make_phantom(o);
+    Session in = ph.session;
+    in.contours.clear();
+    in.contours.push_back(ph.session.contours.at(0));
+    const Eigen::Vector3d n0 = ph.session.contours[0].plane->normal;
+    for (size_t i = 1; i < ph.session.contours.size(); ++i)
+      if (std::abs(ph.session.contours[i].plane->normal.dot(n0)) < std::cos(45.0 * 3.14159265358979 / 180)) {
+        in.contours.push_back(ph.session.contours[i]);
+        break;
+      }
+    AssistOptions ao;
+    ao.planes = planes;
+    if (!std::getenv("TRUSMESH_ASSIST_NO_PRIOR")) ao.fit.prior = io::shipped_prior();  // the shipped shape model
+    ao.beam = BeamModel{ph.metadata.probe_origin, ph.metadata.probe_axis};
+    if (const char* v = std::getenv("TRUSMESH_ASSIST_BEAM_COS")) ao.min_beam_cos = std::atof(v);  // experiments
+    if (const char* v = std::getenv("TRUSMESH_ASSIST_TRIM")) ao.trim_mm = std::atof(v);
+    if (const char* v = std::getenv("TRUSMESH_ASSIST_BAND")) ao.detector.band_mm = std::atof(v);
+    if (const char* v = std::getenv("TRUSMESH_ASSIST_MIN_CONFIDENCE")) ao.min_confidence = std::atof(v);
+    ao.filter = [](std::vector<float>& px, const SliceGrid& g) {
+      reduce_speckle(SpeckleFilter::median, px, g.width, g.height, g.spacing);
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    const AssistResult r = run_assist(ph.volume, in, ao);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
+    const AssistScore sc = score_assist(r, ph.truth, &vis);
+    if (std::getenv("TRUSMESH_ASSIST_VERBOSE")) print_planes(r, ph, vis);
+    const Reference ref(ph.truth);
+    const Evaluation e = ref.evaluate(vspring::triangulate(r.final_fit.mesh));
+    const Evaluation e0 = ref.evaluate(vspring::triangulate(vspring::fit_contours(to_fit_input(in), ao.fit).mesh));
+    std::printf("%4d  %8zu  %11.1f  %6ld  %8.1f%%  %8.2f%%  %7.1f%%  %7.3f  %12.3f  %.4f  %15.3f  %9.3f  %.4f  %7.1f\n", seed,
+                r.session.contours.size(), r.accepted_mm(), sc.points, 100 * sc.precision(), 100 * sc.hidden_fraction(),
+                100 * sc.coverage(), e.symmetric.mean, e.symmetric.max, e.dice, e0.symmetric.mean, e0.symmetric.max,
+                e0.dice, sec);
+    all_points += sc.points, all_within += sc.within_1mm, all_hidden += sc.hidden;
+    all_visible += sc.visible_mm, all_covered += sc.covered_mm;
+    sum_mean += e.symmetric.mean, sum_h += e.symmetric.max, sum_d += e.dice;
+    worst_mean = std::max(worst_mean, e.symmetric.mean), worst_h = std::max(worst_h, e.symmetric.max);
+    worst_d = std::min(worst_d, e.dice);
+  }
+  std::printf(" all  points %ld, %.1f%% within 1 mm, %.2f%% invisible, coverage %.1f%%; surface mean %.3f mm (worst %.3f), "
+              "Hausdorff %.3f mm (worst %.3f), Dice %.4f (worst %.4f)   (spacing %.2f mm, difficulty %s, %d planes)\n",
+              all_points, 100.0 * all_within / std::max(1L, all_points), 100.0 * all_hidden / std::max(1L, all_points),
+              100.0 * all_covered / std::max(1e-9, all_visible), sum_mean / seeds, worst_mean, sum_h / seeds, worst_h,
+              sum_d / seeds, worst_d, spacing, difficulty.c_str(), planes);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--loop")
+    return loop_study(argc > 2 ? std::atoi(argv[2]) : 5, argc > 3 ? std::atof(argv[3]) : 0.5,
+                      argc > 4 ? argv[4] : "clinical", argc > 5 ? std::atoi(argv[5]) : 8);
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 5;
   const double spacing = argc > 2 ? std::atof(argv[2]) : 0.5;
   const std::string difficulty = argc > 3 ? argv[3] : "none";
@@ -74,13 +187,7 @@ int main(int argc, char** argv) {
   double all_visible = 0, all_covered = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     PhantomOptions o;
-    if (difficulty == "easy") apply_difficulty(o, PhantomDifficulty::Easy);
-    else if (difficulty == "clinical") apply_difficulty(o, PhantomDifficulty::Clinical);
-    else if (difficulty == "hard") apply_difficulty(o, PhantomDifficulty::Hard);
-    else if (difficulty != "none") {
-      std::fprintf(stderr, "assist_study: difficulty '%s' is not none, easy, clinical or hard\n", difficulty.c_str());
-      return 2;
-    }
+    if (!set_difficulty(o, difficulty)) return 2;
     o.seed = static_cast<unsigned>(seed);
     o.spacing_mm = spacing;
     o.mesh_resolution = 48;
@@ -89,6 +196,7 @@ int main(int argc, char** argv) {
     const MeshSlicer slicer(ph.truth);
     const SurfaceDistance dist(ph.truth);
     const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
+    const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
     const Eigen::Vector3d c = ph.metadata.center, a = ph.metadata.probe_axis;
     const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> planes = {
         {c, a}, {c, Eigen::Vector3d::UnitX()}, {c, Eigen::Vector3d::UnitY()}, {c, Eigen::Vector3d(0.5, 0.2, 1.0)},
@@ -113,7 +221,7 @@ int main(int argc, char** argv) {
           for (size_t k = 0; k < r.world.size(); ++k) {
             ++points;
             if (dist.distance(r.world[k]) <= 1.0) ++within;
-            if (hidden(ph.metadata, r.world[k], 1.1)) ++hid;
+            if (!vis.visible(r.world[k])) ++hid;
             pts.push_back(r.plane[k]);
           }
         }
@@ -124,7 +232,7 @@ int main(int argc, char** argv) {
           for (int k = 0; k < n; ++k) {
             const Eigen::Vector2d x = u + (k + 0.5) / n * (v - u);
             const Eigen::Vector3d w = plane.to_world(x);
-            if (!ph.scene.in_fan(w, 2.0) || hidden(ph.metadata, w, 2.0)) continue;
+            if (!vis.visible(w)) continue;
             visible += L / n;
             for (const auto& y : pts)
               if ((y - x).norm() <= 1.5) {

@@ -4,6 +4,24 @@
 
 namespace trusmesh {
 
+const char* contour_source_name(ContourSource source) {
+  switch (source) {
+    case ContourSource::Hand: return "hand";
+    case ContourSource::Snapped: return "snapped";
+    case ContourSource::Proposed: return "proposed";
+  }
+  return "hand";
+}
+
+bool parse_contour_source(const std::string& name, ContourSource& out) {
+  for (ContourSource s : {ContourSource::Hand, ContourSource::Snapped, ContourSource::Proposed})
+    if (name == contour_source_name(s)) {
+      out = s;
+      return true;
+    }
+  return false;
+}
+
 double effective_uncertainty(const Session& session, size_t i, double fallback) {
   const Contour& c = session.contours.at(i);
   if (c.uncertainty_mm) return *c.uncertainty_mm;

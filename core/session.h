@@ -24,6 +24,17 @@ struct Plane {
 /// JSON value (compact text).
 using ExtraFields = std::map<std::string, std::string>;
 
+/// Where a contour came from (issue 12, assisted contouring): drawn freehand,
+/// drawn and snapped onto the detected boundary, or proposed by the boundary
+/// detector and accepted (core/boundary_detector.h, core/assist.h).
+enum class ContourSource { Hand, Snapped, Proposed };
+
+/// "hand", "snapped", "proposed" (as in the session file).
+const char* contour_source_name(ContourSource source);
+
+/// The source named `name` ("hand", "snapped", "proposed"); false for any other text.
+bool parse_contour_source(const std::string& name, ContourSource& out);
+
 /// One contour as stored in a session.
 struct Contour {
   int id = 0;                          ///< unique within the session, > 0
@@ -35,6 +46,15 @@ struct Contour {
   /// (Session::uncertainty_mm). 0: exact (the surface interpolates it).
   std::optional<double> uncertainty_mm;
   ExtraFields extra;                   ///< unknown fields of this contour object
+  /// Where it came from ("source"). Absent: hand-drawn (source_of() gives
+  /// Hand); kept absent on re-save, so an older session re-saves unchanged.
+  std::optional<ContourSource> source;
+  /// Per-point confidence in [0, 1] ("confidence"), parallel to `points`
+  /// (the boundary detector's, for proposed or snapped contours). Empty:
+  /// none stored (and none written).
+  std::vector<double> confidence;
+  /// source.value_or(ContourSource::Hand).
+  ContourSource source_of() const { return source.value_or(ContourSource::Hand); }
 };
 
 /// The image the contours were drawn on.

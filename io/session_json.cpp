@@ -33,7 +33,7 @@ constexpr const char* kFormat = "trusmesh.session";
 const std::set<std::string> kTopKeys = {"format", "version", "units", "image", "display", "uncertainty_mm", "contours", "fit"};
 const std::set<std::string> kImageKeys = {"path", "sha256"};
 const std::set<std::string> kDisplayKeys = {"window", "level"};
-const std::set<std::string> kContourKeys = {"id", "closed", "uncertainty_mm", "plane", "points"};
+const std::set<std::string> kContourKeys = {"id", "closed", "source", "uncertainty_mm", "plane", "points", "confidence"};
 const std::set<std::string> kFitKeys = {"resolution",        "levels",         "normal_spring",  "tangential_spring",
                                         "external_spring",   "sample_spacing_mm", "tolerance_mm", "max_iterations",
                                         "robust",            "robust_scale_mm",
@@ -75,6 +75,13 @@ Contour read_contour(const Reader& r, const json& c, const std::string& path) {
   r.object(c, path);
   Contour out;
   if (c.contains("closed")) out.closed = r.boolean(c.at("closed"), path + ".closed");
+  if (c.contains("source")) {
+    const std::string name = r.string(c.at("source"), path + ".source");
+    ContourSource src;
+    if (!parse_contour_source(name, src))
+      r.fail(path + ".source", "expected \"hand\", \"snapped\" or \"proposed\", got \"" + name + "\"");
+    out.source = src;
+  }
   if (c.contains("uncertainty_mm")) out.uncertainty_mm = r.number_at_least(c.at("uncertainty_mm"), path + ".uncertainty_mm", 0, false);
   if (c.contains("plane")) {
     const std::string pp = path + ".plane";
@@ -95,6 +102,19 @@ Contour read_contour(const Reader& r, const json& c, const std::string& path) {
     r.fail(path + ".points", "a contour needs at least 2 points, got " + std::to_string(pts.size()));
   out.points.reserve(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) out.points.push_back(r.point(pts[i], path + ".points[" + std::to_string(i) + "]"));
+  if (c.contains("confidence")) {
+    const std::string cp = path + ".confidence";
+    const json& conf = r.array(c.at("confidence"), cp);
+    if (conf.size() != pts.size())
+      r.fail(cp, "expected " + std::to_string(pts.size()) + " values (one per point), got " + std::to_string(conf.size()));
+    out.confidence.reserve(conf.size());
+    for (size_t i = 0; i < conf.size(); ++i) {
+      const std::string ip = cp + "[" + std::to_string(i) + "]";
+      const double x = r.number(conf[i], ip);
+      if (!(x >= 0 && x <= 1)) r.fail(ip, "must be from 0 to 1, got " + json_detail::fmt(x));
+      out.confidence.push_back(x);
+    }
+  }
   out.extra = Reader::extras(c, kContourKeys);
   return out;
 }
@@ -220,6 +240,7 @@ json session_json(const Session& s) {
     json cj = json::object();
     cj["id"] = c.id;
     cj["closed"] = c.closed;
+    if (c.source) cj["source"] = contour_source_name(*c.source);
     if (c.uncertainty_mm) cj["uncertainty_mm"] = uncertainty_value(*c.uncertainty_mm, name + ".uncertainty_mm");
     if (c.plane) {
       json p = json::object();
@@ -230,6 +251,21 @@ json session_json(const Session& s) {
     json pts = json::array();
     for (size_t k = 0; k < c.points.size(); ++k) pts.push_back(point_json(c.points[k], name + ".points[" + std::to_string(k) + "]"));
     cj["points"] = pts;
+    if (!c.confidence.empty()) {
+      if (c.confidence.size() != c.points.size())
+        throw std::invalid_argument("cannot save the session: " + name + ".confidence has " + std::to_string(c.confidence.size()) +
+                                    " values for " + std::to_string(c.points.size()) + " points");
+      json conf = json::array();
+      for (size_t k = 0; k < c.confidence.size(); ++k) {
+        const double x = c.confidence[k];
+        if (!(x >= 0 && x <= 1))  // also NaN
+          throw std::invalid_argument("cannot save the session: " + name + ".confidence[" + std::to_string(k) + "] is " +
+                                      (std::isfinite(x) ? json_detail::fmt(x) : std::string("not finite")) +
+                                      " (must be from 0 to 1)");
+        conf.push_back(x);
+      }
+      cj["confidence"] = conf;
+    }
     add_extras(cj, c.extra, kContourKeys, name);
     contours.push_back(cj);
   }

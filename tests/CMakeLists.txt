@@ -164,4 +164,14 @@ add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.s
 # --- issue 12: assisted contouring (speckle reduction, boundary detector) ----
 trusmesh_test(speckle_test SOURCES speckle_test.cpp LIBS trusmesh_io trusmesh_core)
 trusmesh_test(boundary_detector_test SOURCES boundary_detector_test.cpp LIBS trusmesh_io trusmesh_core)
+# issue 12: the assist loop in-process and `trusmesh assist`
+trusmesh_test(assist_test SOURCES assist_test.cpp LIBS trusmesh_io trusmesh_core)
+trusmesh_test(assist_cli_test SOURCES assist_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli NOT_SANITIZED)
+if(TARGET assist_cli_test)  # runs `trusmesh phantom` and `trusmesh assist`
+  add_dependencies(assist_cli_test trusmesh)
+endif()
 trusmesh_test(contour_snap_test SOURCES contour_snap_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 12: snapping strokes (core/contour_snap.h)
+# issue 12: Propose contours in the studio (P, Enter, a click, Esc; app/studio/proposal.h)
+if(TARGET trusmesh_studio)
+  trusmesh_gui_test(studio_assist_gui_test SOURCES studio_assist_gui_test.cpp LIBS trusmesh_studio trusmesh_io trusmesh_core Qt5::Test)
+endif()

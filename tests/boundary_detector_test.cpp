@@ -3,7 +3,8 @@
 // speckle, a shadowed wedge), then the phantom (fixed seed) on several
 // planes through the gland with priors off the truth by +-3 mm and an ellipse
 // through 3 truth points: precision against the true surface, refusal in the
-// faded sectors and calcification shadows (from the phantom's metadata),
+// the parts the phantom's visibility query (core/phantom_visibility.h) says
+// cannot be seen (faded sectors, calcification shadows, a grazing beam),
 // coverage of the visible boundary, run lengths, determinism; and the
 // helpers (priors, grids) and bad input.
 #include "core/boundary_detector.h"
@@ -96,29 +97,15 @@ std::vector<SlicePlane> test_planes(const Phantom& ph) {
   return planes;
 }
 
-/// Whether the boundary at p (world) is hidden by the phantom (from its
-/// metadata): inside a faded sector's cone (about the gland centre, within
-/// its half-angle) or in a calcification's shadow (the beam from the probe
-/// axis, perpendicular to it, through p passes within 1.1 radius of the spot
-/// before reaching p).
-bool hidden(const PhantomMetadata& md, const Eigen::Vector3d& p, double shadow_widen = 1.1) {
-  const Eigen::Vector3d d = (p - md.center).normalized();
-  for (const auto& s : md.faded_sectors)
-    if (std::acos(std::clamp(d.dot(s.axis), -1.0, 1.0)) < s.half_angle_deg * kDeg) return true;
-  const Eigen::Vector3d a = md.probe_axis.normalized();
-  const Eigen::Vector3d foot = md.probe_origin + (p - md.probe_origin).dot(a) * a;
-  const Eigen::Vector3d beam = p - foot;
-  const double depth = beam.norm();
-  if (depth < 1e-9) return false;
-  const Eigen::Vector3d u = beam / depth;
-  for (const auto& s : md.calcifications) {
-    const Eigen::Vector3d q = s.center - foot;
-    const double t = q.dot(u);
-    if (t <= 0 || t >= depth) continue;
-    if ((q - t * u).norm() < shadow_widen * s.radius_mm) return true;
-  }
-  return false;
+/// Where the phantom's boundary cannot be made out (faded sectors,
+/// calcification shadows, a grazing beam, outside the fan): the phantom's own
+/// visibility query (core/phantom_visibility.h), built once per phantom.
+const PhantomVisibility& visibility(const Phantom& ph) {
+  static const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
+  return vis;
 }
+
+bool hidden(const Phantom& ph, const Eigen::Vector3d& p) { return !visibility(ph).visible(p); }
 
 /// The truth's cut as a prior (plane mm).
 std::vector<Eigen::Vector2d> truth_cut(const MeshSlicer& slicer, const SlicePlane& plane) {
@@ -152,7 +139,8 @@ struct Score {
 
 /// Scores one plane's proposal: each run point against the truth surface and
 /// the hidden parts; coverage of the truth cut's visible part (sampled every
-/// 0.5 mm; covered where a run point lies within 1.5 mm).
+/// 0.5 mm, where the visibility query says it is visible; covered where a
+/// run point lies within 1.5 mm).
 void score_plane(const BoundaryProposal& prop, const SlicePlane& plane, const std::vector<Eigen::Vector2d>& cut,
                  const SurfaceDistance& dist, const Phantom& ph, Score& s) {
   std::vector<Eigen::Vector2d> pts;
@@ -161,7 +149,7 @@ void score_plane(const BoundaryProposal& prop, const SlicePlane& plane, const st
     for (size_t k = 0; k < run.world.size(); ++k) {
       ++s.points;
       if (dist.distance(run.world[k]) <= 1.0) ++s.within_1mm;
-      if (hidden(ph.metadata, run.world[k])) ++s.hidden;
+      if (hidden(ph, run.world[k])) ++s.hidden;
       pts.push_back(run.plane[k]);
     }
   }
@@ -172,7 +160,7 @@ void score_plane(const BoundaryProposal& prop, const SlicePlane& plane, const st
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector2d x = p + (k + 0.5) / n * (q - p);
       const Eigen::Vector3d w = plane.to_world(x);
-      if (!ph.scene.in_fan(w, 2.0) || hidden(ph.metadata, w, 2.0)) continue;
+      if (hidden(ph, w)) continue;  // outside the fan too
       s.visible_mm += L / n;
       for (const auto& y : pts)
         if ((y - x).norm() <= 1.5) {

@@ -1,7 +1,9 @@
 // Tests of io/session_json: exact round trips, kept unknown fields, every
 // error message (file name + JSON path), atomic writes, SHA-256; contour
 // uncertainty (issue 10: the optional "uncertainty_mm" of a contour and of
-// the session, old sessions re-saved unchanged, to_fit_input).
+// the session, old sessions re-saved unchanged, to_fit_input); a contour's
+// source and per-point confidence (issue 12: round trip, absent = "hand",
+// errors with the JSON path, unsavable values refused).
 #include "io/session_json.h"
 
 #include <gtest/gtest.h>
@@ -386,7 +388,30 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"session_uncertainty_type", doc("[]", R"("uncertainty_mm": [0.5], )"),
                   "uncertainty_mm: expected a number, got an array of 1 value"},
         ErrorCase{"session_uncertainty_infinite", doc("[]", R"("uncertainty_mm": -Infinity, )"),
-                  "uncertainty_mm: not a finite number ('-Infinity'"}),
+                  "uncertainty_mm: not a finite number ('-Infinity'"},
+        // issue 12: a contour's "source" and "confidence"
+        ErrorCase{"source_unknown", with_contour3(R"({"source": "auto", )" + kP2 + "}"),
+                  "contours[3].source: expected \"hand\", \"snapped\" or \"proposed\", got \"auto\""},
+        ErrorCase{"source_case", doc(R"([{"source": "Hand", )" + kP2 + "}]"),
+                  "contours[0].source: expected \"hand\", \"snapped\" or \"proposed\", got \"Hand\""},
+        ErrorCase{"source_type", doc(R"([{"source": 1, )" + kP2 + "}]"), "contours[0].source: expected a string, got 1"},
+        ErrorCase{"source_null", doc(R"([{"source": null, )" + kP2 + "}]"), "contours[0].source: expected a string, got null"},
+        ErrorCase{"confidence_type", doc(R"([{"confidence": 0.5, )" + kP2 + "}]"),
+                  "contours[0].confidence: expected an array, got 0.5"},
+        ErrorCase{"confidence_too_few", with_contour3(R"({"confidence": [0.5], )" + kP2 + "}"),
+                  "contours[3].confidence: expected 2 values (one per point), got 1"},
+        ErrorCase{"confidence_too_many", doc(R"([{"confidence": [0.5, 1, 1], )" + kP2 + "}]"),
+                  "contours[0].confidence: expected 2 values (one per point), got 3"},
+        ErrorCase{"confidence_above_one", doc(R"([{)" + kP2 + R"(, "confidence": [0.5, 1.5]}])"),
+                  "contours[0].confidence[1]: must be from 0 to 1, got 1.5"},
+        ErrorCase{"confidence_negative", doc(R"([{)" + kP2 + R"(, "confidence": [-0.25, 1]}])"),
+                  "contours[0].confidence[0]: must be from 0 to 1, got -0.25"},
+        ErrorCase{"confidence_nan", doc(R"([{)" + kP2 + R"(, "confidence": [NaN, 1]}])"),
+                  "contours[0].confidence[0]: not a finite number ('NaN'"},
+        ErrorCase{"confidence_null", doc(R"([{)" + kP2 + R"(, "confidence": [0.5, null]}])"),
+                  "contours[0].confidence[1]: expected a number, got null"},
+        ErrorCase{"confidence_string", doc(R"([{)" + kP2 + R"(, "confidence": ["1", 1]}])"),
+                  "contours[0].confidence[0]: expected a number, got string \"1\""}),
     [](const ::testing::TestParamInfo<ErrorCase>& info) { return std::string(info.param.name); });
 
 TEST(SessionJson, NewerVersionMessageIsExact) {
@@ -608,4 +633,114 @@ TEST(SessionJsonUncertainty, ToFitInputCarriesIdsAndUncertainty) {
   EXPECT_EQ(trusmesh::effective_uncertainty(s, 1, 3.0), 3.0);
   EXPECT_EQ(in[1].points.rows(), 2);
   EXPECT_EQ(in[1].points(1, 0), 1.0);
+}
+
+// ------------------------------------------------------------ source and confidence (issue 12)
+
+TEST(SessionJsonSource, RoundTripOfSourceAndConfidence) {
+  Session a = rich_session();
+  a.contours[0].source = trusmesh::ContourSource::Proposed;
+  for (size_t i = 0; i < a.contours[0].points.size(); ++i) a.contours[0].confidence.push_back(i / 49.0);
+  a.contours[0].confidence[1] = 1.0 / 3.0;
+  a.contours[1].source = trusmesh::ContourSource::Snapped;
+  a.contours[2].source = trusmesh::ContourSource::Hand;  // stated explicitly: kept
+  a.contours[3].confidence.assign(a.contours[3].points.size(), 0.0);  // confidence without a source
+  const std::string text = serialize_session(a);
+  const Session b = parse_session(text, kSource);
+  ASSERT_EQ(b.contours.size(), 4u);
+  EXPECT_EQ(b.contours[0].source, trusmesh::ContourSource::Proposed);
+  EXPECT_EQ(b.contours[0].confidence, a.contours[0].confidence);  // bit-exact
+  EXPECT_EQ(b.contours[1].source, trusmesh::ContourSource::Snapped);
+  EXPECT_TRUE(b.contours[1].confidence.empty());
+  EXPECT_EQ(b.contours[2].source, trusmesh::ContourSource::Hand);
+  EXPECT_FALSE(b.contours[3].source);
+  EXPECT_EQ(b.contours[3].source_of(), trusmesh::ContourSource::Hand);
+  EXPECT_EQ(b.contours[3].confidence, a.contours[3].confidence);
+  EXPECT_EQ(serialize_session(b), text);  // stable text
+
+  // Where they are written: "source" after "closed", "confidence" after
+  // "points", on one line; only when set.
+  const auto j = nlohmann::ordered_json::parse(text);
+  std::vector<std::string> keys;
+  for (const auto& item : j["contours"][0].items()) keys.push_back(item.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"id", "closed", "source", "plane", "points", "confidence"}));
+  EXPECT_EQ(j["contours"][0]["source"], "proposed");
+  EXPECT_EQ(j["contours"][1]["source"], "snapped");
+  EXPECT_EQ(j["contours"][2]["source"], "hand");
+  EXPECT_FALSE(j["contours"][3].contains("source"));
+  EXPECT_FALSE(j["contours"][1].contains("confidence"));
+  EXPECT_NE(text.find("\"confidence\": [0.0, 0.3333333333333333, "), std::string::npos);
+
+  // Through files too, with an unknown contour field kept alongside.
+  a.contours[0].extra["note"] = "\"checked\"";
+  TempDir dir;
+  const std::string path = (dir.path / "s.json").string();
+  trusmesh::io::write_session(path, a);
+  const Session c = trusmesh::io::read_session(path);
+  EXPECT_EQ(c.contours[0].extra.at("note"), "\"checked\"");
+  EXPECT_EQ(c.contours[0].confidence, a.contours[0].confidence);
+  EXPECT_EQ(serialize_session(c), slurp(path));
+}
+
+TEST(SessionJsonSource, SessionsWithoutThemLoadAsHandAndResaveUnchanged) {
+  const std::string old_text = serialize_session(rich_session());
+  ASSERT_EQ(old_text.find("\"source\""), std::string::npos);
+  ASSERT_EQ(old_text.find("confidence"), std::string::npos);
+  const Session s = parse_session(old_text, kSource);
+  for (const Contour& c : s.contours) {
+    EXPECT_FALSE(c.source);
+    EXPECT_EQ(c.source_of(), trusmesh::ContourSource::Hand);
+    EXPECT_TRUE(c.confidence.empty());
+  }
+  EXPECT_EQ(serialize_session(s), old_text);
+  // The committed sessions (written before issue 12) re-save byte for byte.
+  for (const char* name : {"data/synthetic/demo-session.json", "data/synthetic/phantom/session.json"}) {
+    const std::string path = std::string(TRUSMESH_SOURCE_DIR) + "/" + name;
+    const std::string text = slurp(path);
+    ASSERT_FALSE(text.empty()) << path;
+    const Session t = trusmesh::io::read_session(path);
+    for (const Contour& c : t.contours) EXPECT_EQ(c.source_of(), trusmesh::ContourSource::Hand) << name;
+    EXPECT_EQ(serialize_session(t), text) << name;
+  }
+}
+
+TEST(SessionJsonSource, NamesParseBack) {
+  for (auto src : {trusmesh::ContourSource::Hand, trusmesh::ContourSource::Snapped, trusmesh::ContourSource::Proposed}) {
+    trusmesh::ContourSource back = trusmesh::ContourSource::Hand;
+    ASSERT_TRUE(trusmesh::parse_contour_source(trusmesh::contour_source_name(src), back));
+    EXPECT_EQ(back, src);
+  }
+  trusmesh::ContourSource x;
+  EXPECT_FALSE(trusmesh::parse_contour_source("", x));
+  EXPECT_FALSE(trusmesh::parse_contour_source("PROPOSED", x));
+}
+
+TEST(SessionJsonSource, UnsavableValuesAreRefusedBeforeWriting) {
+  const auto refused = [](const Session& s, const std::string& part) {
+    try {
+      serialize_session(s);
+      ADD_FAILURE() << "saved: " << part;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  Session s = rich_session();
+  s.contours[1].confidence.assign(s.contours[1].points.size() - 1, 0.5);
+  refused(s, "contours[1].confidence has " + std::to_string(s.contours[1].points.size() - 1) + " values for " +
+                 std::to_string(s.contours[1].points.size()) + " points");
+  s = rich_session();
+  s.contours[2].confidence.assign(s.contours[2].points.size(), 0.5);
+  s.contours[2].confidence[7] = 1.0000001;
+  refused(s, "contours[2].confidence[7] is 1.0000001 (must be from 0 to 1)");
+  s.contours[2].confidence[7] = std::numeric_limits<double>::quiet_NaN();
+  refused(s, "contours[2].confidence[7] is not finite");
+  s.contours[2].confidence[7] = -1;
+  refused(s, "contours[2].confidence[7] is -1");
+
+  // An existing file is left as it was.
+  TempDir dir;
+  const std::string path = (dir.path / "keep.json").string();
+  std::ofstream(path, std::ios::binary) << "old bytes";
+  EXPECT_THROW(trusmesh::io::write_session(path, s), std::invalid_argument);
+  EXPECT_EQ(slurp(path), "old bytes");
 }

@@ -38,6 +38,7 @@ Command add_convert_command(CLI::App& parent); ///< `trusmesh convert IN OUT [--
 Command add_phantom_command(CLI::App& parent); ///< `trusmesh phantom -o DIR [--seed S] [--spacing MM]` (synthetic TRUS + truth)
 Command add_prior_command(CLI::App& parent);   ///< `trusmesh prior build|info|validate` (the anatomical shape prior)
 Command add_info_command(CLI::App& parent);    ///< `trusmesh info IMAGE [--json]` (dimensions, geometry, pixel type, range)
+Command add_assist_command(CLI::App& parent);  ///< `trusmesh assist IMAGE --session IN.json -o OUT.json [--planes K]` (assisted contouring)
 
 /// "0.1.0" (the project version).
 std::string version();

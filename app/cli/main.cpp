@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {add_fit_command(app), add_check_command(app), add_demo_command(app),
                                          add_sample_command(app), add_eval_command(app), add_study_command(app),
                                          add_convert_command(app), add_phantom_command(app), add_info_command(app),
-                                         add_prior_command(app)};
+                                         add_prior_command(app), add_assist_command(app)};
 
   try {
     app.parse(argc, argv);

@@ -45,3 +45,6 @@ add_executable(trusmesh-studio main.cpp)
 target_compile_definitions(trusmesh-studio PRIVATE TRUSMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(trusmesh-studio PRIVATE trusmesh_studio)
 vtk_module_autoinit(TARGETS trusmesh-studio MODULES ${VTK_LIBRARIES})
+
+# Propose contours (P, issue 12): the boundary detector's runs on the current slice.
+target_sources(trusmesh_studio PRIVATE proposal.cpp)

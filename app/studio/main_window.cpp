@@ -4,6 +4,7 @@
 #include "app/studio/recovery.h"
 #include "app/studio/render_setup.h"
 #include "app/studio/live_fit.h"
+#include "app/studio/proposal.h"
 #include "core/contour_list.h"
 #include "io/session_json.h"
 
@@ -77,6 +78,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     splitDockWidget(dock, fit_dock, Qt::Vertical);
   }
   connect(live_fit_, &LiveFit::message, this, [this](const QString& m) { statusBar()->showMessage(m, 5000); });
+  // Propose contours (P): detector runs in the 2D view until Enter / a click / Esc.
+  proposals_ = new ProposalController(&coord_, &model_, live_fit_, slice_, this);
+  connect(proposals_, &ProposalController::message, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
+  connect(proposals_, &ProposalController::proposalsChanged, this, [this] { updateStrokeActions(); });
 
   buildActions();
   buildMenus();
@@ -213,18 +218,27 @@ void MainWindow::buildActions() {
   makeAction("reset", tr("&Reset View"), QKeySequence(Qt::Key_R), [this] { resetView(); });
   makeAction("nextPlane", tr("&Next Plane"), QKeySequence(Qt::Key_N), [this] { live_fit_->goToNextPlane(); })
       ->setToolTip(tr("Next plane (N): the slice through the least-supported part of the fitted surface, crossing it"));
+  makeAction("propose", tr("&Propose Contours"), QKeySequence(Qt::Key_P), [this] {
+    proposals_->propose();
+    updateStrokeActions();
+  })->setToolTip(tr("Propose contours (P): find the boundary near the fitted surface's cut on this slice; "
+                    "Enter accepts all, a click accepts one, Esc discards"));
   makeAction("autoWL", tr("A&uto Window/Level"), QKeySequence(Qt::CTRL | Qt::Key_J),
              [this] { coord_.setWindowLevel(slice_->autoWindowLevel()); });
   makeAction("resetWL", tr("Reset Window/&Level"), QKeySequence(), [this] { coord_.setWindowLevel(doc_.initial_window_level()); });
 
   // Drawing
-  QAction* finish = makeAction("finish", tr("&Finish Contour"), QKeySequence(Qt::Key_Return), [this] { slice_->finishStroke(false); });
+  QAction* finish = makeAction("finish", tr("&Finish Contour"), QKeySequence(Qt::Key_Return), [this] {
+    if (!slice_->finishStroke(false)) proposals_->acceptAll();  // no stroke to finish: accept the proposed runs
+  });
   finish->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
   QAction* close_it = makeAction("close", tr("Finish and &Close Contour"), QKeySequence(Qt::SHIFT | Qt::Key_Return),
                                  [this] { slice_->finishStroke(true); });
   close_it->setShortcuts({QKeySequence(Qt::SHIFT | Qt::Key_Return), QKeySequence(Qt::SHIFT | Qt::Key_Enter)});
   makeAction("dropLast", tr("&Remove Last Point"), QKeySequence(Qt::Key_Backspace), [this] { slice_->dropLastPoint(); });
-  makeAction("cancel", tr("Ca&ncel Stroke"), QKeySequence(Qt::Key_Escape), [this] { slice_->cancelStroke(); });
+  makeAction("cancel", tr("Ca&ncel Stroke"), QKeySequence(Qt::Key_Escape), [this] {
+    if (!slice_->cancelStroke()) proposals_->discard();  // no stroke to cancel: drop the proposed runs
+  });
   makeAction("delete", tr("&Delete Contour"), QKeySequence(QKeySequence::Delete), [this] {
     if (model_.selected()) model_.removeContour(model_.selected());
   });
@@ -259,6 +273,7 @@ void MainWindow::buildMenus() {
   view->addSeparator();
   for (const char* n : {"axial", "sagittal", "coronal", "reset"}) view->addAction(action(n));
   view->addAction(action("nextPlane"));
+  view->addAction(action("propose"));
   view->addSeparator();
   for (const char* n : {"autoWL", "resetWL"}) view->addAction(action(n));
 
@@ -269,6 +284,7 @@ void MainWindow::buildMenus() {
   tools->addSeparator();
   for (const char* n : {"axial", "sagittal", "coronal", "reset"}) tools->addAction(action(n));
   tools->addAction(action("nextPlane"));
+  tools->addAction(action("propose"));
   tools->addSeparator();
   tools->addAction(action("autoWL"));
   tools->addSeparator();
@@ -495,10 +511,11 @@ void MainWindow::updateTitle() {
 void MainWindow::updateStrokeActions() {
   const DrawingTool& d = slice_->drawingTool();
   const bool drawing = coord_.tool() == StudioTool::Draw;
-  action("finish")->setEnabled(drawing && d.can_finish());
+  const bool proposed = proposals_ && proposals_->pending();  // Enter accepts them, Esc discards them
+  action("finish")->setEnabled((drawing && d.can_finish()) || proposed);
   action("close")->setEnabled(drawing && d.can_close());
   action("dropLast")->setEnabled(drawing && d.can_drop_last());
-  action("cancel")->setEnabled(d.can_cancel());
+  action("cancel")->setEnabled(d.can_cancel() || proposed || (proposals_ && proposals_->busy()));
 }
 
 void MainWindow::updatePlaneStatus() {

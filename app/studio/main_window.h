@@ -34,6 +34,7 @@ namespace trusmesh::studio {
 class ExportActions;  // app/studio/export_actions.h
 class Recovery;       // app/studio/recovery.h
 class LiveFit;        // app/studio/live_fit.h
+class ProposalController;  // app/studio/proposal.h
 }  // namespace trusmesh::studio
 
 namespace trusmesh::studio {
@@ -73,6 +74,8 @@ class MainWindow : public QMainWindow {
   Recovery* recovery() { return recovery_; }
   /// The live fit: worker thread, Fit panel, surface in 3D, outline in 2D, next plane (N).
   LiveFit* liveFit() { return live_fit_; }
+  /// Propose contours (P): the detector's runs on the current slice, pending until Enter / a click / Esc.
+  ProposalController* proposals() { return proposals_; }
   /// The final fitted surface of the session as it is now (world LPS mm,
   /// closed, outward; equal to `trusmesh fit` on the saved session), or
   /// nullopt while a fit is in flight, with fewer than 2 contours, or after a
@@ -140,6 +143,7 @@ class MainWindow : public QMainWindow {
   ExportActions* export_actions_ = nullptr;  // children of the window
   Recovery* recovery_ = nullptr;
   LiveFit* live_fit_ = nullptr;
+  ProposalController* proposals_ = nullptr;
 };
 
 }  // namespace trusmesh::studio

@@ -1,0 +1,129 @@
+// app/studio/proposal.h — "Propose contours" (key P, issue 12 item 3): on the
+// current slice, the boundary detector (core/boundary_detector.h) searches
+// about the fitted surface's cut (the prior, surface_prior) on the sampled,
+// median speckle-reduced slice (io/speckle.h), with the probe's beam from the
+// session's phantom metadata when it has one, off the GUI thread
+// (QtConcurrent). The confident runs it finds wait, drawn in the 2D view as
+// dashed polylines coloured by confidence (red at the detector's threshold,
+// yellow, green at 1) with their length in mm; Enter accepts them all, a
+// click on one accepts only it, Esc discards them. Accepted runs become
+// ordinary contours (source Proposed, per-point confidence, on the plane
+// proposed on) through SessionModel::addContours (one undoable change), and
+// the live fit follows. Moving the plane, a new volume or a new session
+// discards what is pending (and any proposal in flight).
+//
+// Frames: runs in plane mm (u, v) of the plane they were proposed on and
+// world LPS mm (ProposedRun); the overlay in the 2D renderer's plane mm.
+#pragma once
+
+#include "core/boundary_detector.h"
+#include "core/session.h"
+#include "core/slice_plane.h"
+
+#include <QFutureWatcher>
+#include <QObject>
+#include <QString>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace trusmesh::studio {
+
+class LiveFit;
+class ProposalOverlay;  // proposal.cpp: the dashed runs and their labels in the 2D view
+class SessionModel;
+class SliceCoordinator;
+class SliceViewWidget;
+
+/// The uncertainty sigma (mm) stored with each accepted run, as `trusmesh
+/// assist` does by default (core/assist.h AssistOptions::proposed_uncertainty_mm).
+inline constexpr double kProposedUncertaintyMm = 0.5;
+
+/// The overlay colour of a run point with `confidence` (RGB in [0, 1]):
+/// red at `min_confidence` and below, yellow half way, green at 1.
+std::array<double, 3> confidence_color(double confidence, double min_confidence = 0.5);
+
+/// What the worker hands back.
+struct ProposalResult {
+  quint64 generation = 0;
+  std::vector<ProposedRun> runs;  ///< longest first
+  std::string error;              ///< the detector failed (then runs is empty)
+  double ms = 0;                  ///< sampling + speckle reduction + detection, worker thread
+};
+
+class ProposalController : public QObject {
+  Q_OBJECT
+ public:
+  ProposalController(SliceCoordinator* coordinator, SessionModel* model, LiveFit* live_fit, SliceViewWidget* slice,
+                     QObject* parent = nullptr);
+  ~ProposalController() override;  ///< waits for a proposal in flight
+
+  /// Key P: starts a proposal on the current plane; false (and a message
+  /// saying what is missing) without an image, without a fitted surface,
+  /// where the slice misses the surface, or while one is running.
+  bool propose();
+  /// Whether a proposal is running in the worker.
+  bool busy() const { return busy_; }
+  /// Whether runs are waiting for Enter / a click / Esc.
+  bool pending() const { return !runs_.empty(); }
+  /// The waiting runs (longest first) and the plane they were proposed on.
+  const std::vector<ProposedRun>& runs() const { return runs_; }
+  const SlicePlane& plane() const { return plane_; }
+  /// The detector's options (min_confidence: the colour scale's red end).
+  const BoundaryDetectorOptions& options() const { return options_; }
+  /// Whether the last proposal used a beam model (the session's phantom metadata).
+  bool usedBeam() const { return used_beam_; }
+  /// The last proposal's sampling + speckle reduction + detection time in the worker, ms.
+  double lastMs() const { return last_ms_; }
+
+  /// Enter: every waiting run becomes a contour, as one undoable change.
+  /// Returns the new ids (none if nothing was pending).
+  std::vector<int> acceptAll();
+  /// A click: run `index` alone becomes a contour (one undoable change); the
+  /// others stay pending. 0 if there is no such run.
+  int acceptRun(int index);
+  /// Esc: drops the waiting runs (and a proposal in flight); the session is
+  /// not touched. False if there was nothing to discard.
+  bool discard();
+  /// The waiting run passing within `tol_mm` of plane point `uv` (plane mm),
+  /// the nearest; -1 if none.
+  int runAt(const Eigen::Vector2d& uv, double tol_mm) const;
+
+  /// Runs the event loop until no proposal is running or `timeout_ms`;
+  /// returns !busy(). For tests.
+  bool waitForProposal(int timeout_ms = 30000);
+
+ signals:
+  /// A status-bar message.
+  void message(const QString& text);
+  /// The waiting runs changed (proposed, accepted, discarded).
+  void proposalsChanged();
+
+ protected:
+  bool eventFilter(QObject* watched, QEvent* event) override;  // a click on a run accepts it
+
+ private:
+  void finished();
+  void clear(bool keep_in_flight);
+  Contour toContour(const ProposedRun& run) const;
+  void showPending();
+
+  SliceCoordinator* coord_;
+  SessionModel* model_;
+  LiveFit* live_fit_;
+  SliceViewWidget* slice_;
+  ProposalOverlay* overlay_;
+  QFutureWatcher<ProposalResult>* watcher_;
+  BoundaryDetectorOptions options_;
+  quint64 generation_ = 0;  // of the proposal in flight / the runs pending; bumped by clear()
+  bool busy_ = false;
+  bool used_beam_ = false;
+  double last_ms_ = 0;
+  SlicePlane plane_;             // the plane proposed on
+  SlicePlane in_flight_plane_;   // ... and of the one running
+  std::vector<ProposedRun> runs_;
+};
+
+}  // namespace trusmesh::studio
