@@ -22,6 +22,7 @@
 #include "core/mesh_slicer.h"
 #include "core/phantom.h"
 #include "io/speckle.h"
+#include "tests/support/plane_curves.h"
 
 #include <benchmark/benchmark.h>
 
@@ -35,65 +36,12 @@
 namespace {
 
 using namespace trusmesh;
+using namespace trusmesh::test;
 
-constexpr double kPi = 3.14159265358979323846;
 
-std::vector<Eigen::Vector2d> wobble(const std::vector<Eigen::Vector2d>& line, const std::vector<Eigen::Vector2d>& normal,
-                                    double sigma, double corr_mm, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::uniform_real_distribution<double> phase(0.0, 2 * kPi);
-  const double s_half = sigma / std::sqrt(2.0);
-  const double offset = s_half * g(rng);
-  constexpr int kFeatures = 32;
-  double omega[kFeatures], phi[kFeatures];
-  for (int k = 0; k < kFeatures; ++k) omega[k] = g(rng) / corr_mm, phi[k] = phase(rng);
-  std::vector<Eigen::Vector2d> out = line;
-  double s = 0;
-  for (size_t i = 0; i < line.size(); ++i) {
-    if (i > 0) s += (line[i] - line[i - 1]).norm();
-    double smooth = 0;
-    for (int k = 0; k < kFeatures; ++k) smooth += std::cos(omega[k] * s + phi[k]);
-    out[i] += (offset + s_half * smooth * std::sqrt(2.0 / kFeatures)) * normal[i];
-  }
-  return out;
-}
 
-std::vector<Eigen::Vector2d> normals(const std::vector<Eigen::Vector2d>& c) {
-  const size_t n = c.size();
-  std::vector<Eigen::Vector2d> out(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d t = c[(i + 1) % n] - c[(i + n - 1) % n];
-    out[i] = Eigen::Vector2d(t.y(), -t.x()).normalized();
-  }
-  return out;
-}
 
-std::vector<Eigen::Vector2d> resample_loop(const std::vector<Eigen::Vector2d>& c, double step) {
-  double L = 0;
-  for (size_t i = 0; i < c.size(); ++i) L += (c[(i + 1) % c.size()] - c[i]).norm();
-  const int m = static_cast<int>(std::lround(L / step));
-  std::vector<Eigen::Vector2d> out;
-  size_t seg = 0;
-  double start = 0, len = (c[1] - c[0]).norm();
-  for (int k = 0; k < m; ++k) {
-    const double t = k * L / m;
-    while (t > start + len && seg + 1 < c.size()) start += len, ++seg, len = (c[(seg + 1) % c.size()] - c[seg]).norm();
-    const double f = len > 0 ? std::clamp((t - start) / len, 0.0, 1.0) : 0.0;
-    out.push_back(c[seg] + f * (c[(seg + 1) % c.size()] - c[seg]));
-  }
-  return out;
-}
 
-double to_loop(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& p) {
-  double best = 1e18;
-  for (size_t i = 0; i < loop.size(); ++i) {
-    const Eigen::Vector2d a = loop[i], ab = loop[(i + 1) % loop.size()] - a;
-    const double t = std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
-}
 
 Phantom clinical(unsigned seed, double spacing) {
   PhantomOptions o;
@@ -123,14 +71,6 @@ SnapResult snap(const Phantom& ph, const SlicePlane& plane, const std::vector<Ei
   return snap_stroke(im, stroke, closed, opt, &beam);
 }
 
-bool inside(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
-  bool in = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-    if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
-        p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
-      in = !in;
-  return in;
-}
 
 /// Stretches [first, last] of loop indices (last may pass the end: wrap)
 /// where visible == want, at least min_mm long (points every 0.4 mm).
@@ -178,7 +118,7 @@ int study(int seeds, double spacing, double sigma, const SnapOptions& opt) {
     unsigned wseed = 100;
     for (const SlicePlane& plane : planes(ph)) {
       const std::vector<Eigen::Vector2d> loop = resample_loop(surface_prior(slicer, plane), 0.4);
-      const std::vector<Eigen::Vector2d> nn = normals(loop);
+      const std::vector<Eigen::Vector2d> nn = normals(loop, true);
       std::vector<bool> visible;
       for (const auto& p : loop) visible.push_back(vis.visible(plane.to_world(p)));
       auto stroke_of = [&](int first, int last) {
@@ -205,7 +145,7 @@ int study(int seeds, double spacing, double sigma, const SnapOptions& opt) {
         }
       }
       const std::vector<Eigen::Vector2d> far = offset_curve(loop, 8.0);
-      const std::vector<Eigen::Vector2d> fn = normals(far);
+      const std::vector<Eigen::Vector2d> fn = normals(far, true);
       std::vector<Eigen::Vector2d> line, ln;
       for (size_t i = 0; i < far.size() && line.size() < 62; ++i) {
         const Eigen::Vector3d w = plane.to_world(far[i]);
@@ -257,7 +197,7 @@ const Setup& setup() {
       if (r.second - r.first > best.second - best.first) best = r;
     const int len = std::min(best.second - best.first, 75);  // 30 mm
     const int start = best.first + (best.second - best.first - len) / 2;
-    st.stroke = wobble(piece(loop, start, start + len), piece(normals(loop), start, start + len), 1.0, 5.0, 7);
+    st.stroke = wobble(piece(loop, start, start + len), piece(normals(loop, true), start, start + len), 1.0, 5.0, 7);
     return st;
   }();
   return s;
