@@ -26,6 +26,7 @@
 #include "core/surface_distance.h"
 #include "io/shape_model_io.h"
 #include "io/speckle.h"
+#include "tests/support/plane_curves.h"
 
 #include <algorithm>
 #include <chrono>
@@ -35,25 +36,10 @@
 #include <string>
 
 using namespace trusmesh;
+using trusmesh::test::three_points;
 
 namespace {
 
-std::vector<Eigen::Vector2d> three_points(const std::vector<Eigen::Vector2d>& cut) {
-  size_t a = 0, b = 0;
-  double best = -1;
-  for (size_t i = 0; i < cut.size(); i += 2)
-    for (size_t j = i + 1; j < cut.size(); j += 2)
-      if ((cut[i] - cut[j]).norm() > best) best = (cut[i] - cut[j]).norm(), a = i, b = j;
-  const Eigen::Vector2d ex = (cut[b] - cut[a]).normalized();
-  size_t c = 0;
-  double far = -1;
-  for (size_t i = 0; i < cut.size(); ++i) {
-    const Eigen::Vector2d q = cut[i] - cut[a];
-    const double h = std::abs(q.x() * ex.y() - q.y() * ex.x());
-    if (h > far) far = h, c = i;
-  }
-  return {cut[a], cut[b], cut[c]};
-}
 
 bool set_difficulty(PhantomOptions& o, const std::string& difficulty) {
   if (difficulty == "easy") apply_difficulty(o, PhantomDifficulty::Easy);

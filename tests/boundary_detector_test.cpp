@@ -13,6 +13,7 @@
 #include "core/phantom.h"
 #include "core/surface_distance.h"
 #include "io/speckle.h"
+#include "tests/support/plane_curves.h"
 
 #include <gtest/gtest.h>
 
@@ -22,6 +23,7 @@
 #include <stdexcept>
 
 using namespace trusmesh;
+using trusmesh::test::three_points;
 
 namespace {
 
@@ -112,23 +114,6 @@ std::vector<Eigen::Vector2d> truth_cut(const MeshSlicer& slicer, const SlicePlan
   return surface_prior(slicer, plane);
 }
 
-/// Three points of a cut: the two farthest apart and the one farthest from their chord.
-std::vector<Eigen::Vector2d> three_points(const std::vector<Eigen::Vector2d>& cut) {
-  size_t a = 0, b = 0;
-  double best = -1;
-  for (size_t i = 0; i < cut.size(); i += 2)
-    for (size_t j = i + 1; j < cut.size(); j += 2)
-      if ((cut[i] - cut[j]).norm() > best) best = (cut[i] - cut[j]).norm(), a = i, b = j;
-  const Eigen::Vector2d ex = (cut[b] - cut[a]).normalized();
-  size_t c = 0;
-  double far = -1;
-  for (size_t i = 0; i < cut.size(); ++i) {
-    const Eigen::Vector2d q = cut[i] - cut[a];
-    const double h = std::abs(q.x() * ex.y() - q.y() * ex.x());
-    if (h > far) far = h, c = i;
-  }
-  return {cut[a], cut[b], cut[c]};
-}
 
 /// What the phantom tests measure over a set of proposals.
 struct Score {

@@ -1,7 +1,8 @@
 // tests/support/plane_curves.h — polylines on a slice plane (plane mm) for
 // the assisted-contouring tests and benchmarks (tests/contour_snap_test.cpp,
-// bench/snap_bench.cpp): the hand wobble, normals, resampling, distance and
-// inside tests. Header-only; test support, not product code.
+// tests/boundary_detector_test.cpp, bench/snap_bench.cpp, bench/assist_study.cpp):
+// the hand wobble, normals, resampling, distance and inside tests, three
+// points of a cut (for an ellipse prior). Header-only; test support, not product code.
 #pragma once
 
 #include <Eigen/Core>
@@ -84,6 +85,24 @@ inline bool inside(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector
         p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
       in = !in;
   return in;
+}
+
+/// Three points of a cut: the two farthest apart and the one farthest from their chord.
+inline std::vector<Eigen::Vector2d> three_points(const std::vector<Eigen::Vector2d>& cut) {
+  size_t a = 0, b = 0;
+  double best = -1;
+  for (size_t i = 0; i < cut.size(); i += 2)
+    for (size_t j = i + 1; j < cut.size(); j += 2)
+      if ((cut[i] - cut[j]).norm() > best) best = (cut[i] - cut[j]).norm(), a = i, b = j;
+  const Eigen::Vector2d ex = (cut[b] - cut[a]).normalized();
+  size_t c = 0;
+  double far = -1;
+  for (size_t i = 0; i < cut.size(); ++i) {
+    const Eigen::Vector2d q = cut[i] - cut[a];
+    const double h = std::abs(q.x() * ex.y() - q.y() * ex.x());
+    if (h > far) far = h, c = i;
+  }
+  return {cut[a], cut[b], cut[c]};
 }
 
 }  // namespace trusmesh::test
