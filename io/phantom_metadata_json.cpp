@@ -28,20 +28,46 @@ json point(const Eigen::Vector3d& p, const char* what) {
   return json::array({number(p.x(), what), number(p.y(), what), number(p.z(), what)});
 }
 
-json visibility_json(const PhantomMetadata::Visibility& v) {
+/// A number field of the visibility block: its key, where it lives and the
+/// range the reader accepts. One table for the writer and the reader.
+template <class T>
+struct NumberField {
+  const char* key;
+  double T::*member;
+  double lo, hi;
+};
+using Visibility = PhantomMetadata::Visibility;
+const NumberField<PhantomShape> kShapeFields[] = {
+    {"semi_lr", &PhantomShape::semi_lr, 1e-3, 1e3},
+    {"semi_ap", &PhantomShape::semi_ap, 1e-3, 1e3},
+    {"semi_cc", &PhantomShape::semi_cc, 1e-3, 1e3},
+    {"posterior_flat", &PhantomShape::posterior_flat, 1e-3, 1e3},
+    {"apex_taper", &PhantomShape::apex_taper, -0.9, 0.9},
+    {"anterior_narrowing", &PhantomShape::anterior_narrowing, -0.9, 0.9},
+    {"asymmetry", &PhantomShape::asymmetry, -0.9, 0.9},
+    {"lobe", &PhantomShape::lobe, -0.9, 10.0},
+    {"lobe_width", &PhantomShape::lobe_width, 1e-3, 10.0},
+    {"scale", &PhantomShape::scale, 1e-3, 1e3},
+};
+const NumberField<Visibility> kVisibilityFields[] = {
+    {"probe_radius_mm", &Visibility::probe_radius_mm, 1e-3, 1e3},
+    {"fan_half_angle_deg", &Visibility::fan_half_angle_deg, 0.0, 90.0},
+    {"fan_depth_mm", &Visibility::fan_depth_mm, 1e-3, 1e4},
+    {"shadow_transmission", &Visibility::shadow_transmission, 0.0, 1.0},
+    {"tangential_fade", &Visibility::tangential_fade, 0.0, 1.0},
+    {"tangential_cos", &Visibility::tangential_cos, 0.0, 1.0},
+    {"display_gamma", &Visibility::display_gamma, 1e-3, 10.0},
+};
+
+template <class T, size_t N>
+void put_numbers(json& out, const T& from, const NumberField<T> (&fields)[N], const std::string& prefix) {
+  for (const NumberField<T>& f : fields) out[f.key] = number(from.*f.member, (prefix + f.key).c_str());
+}
+
+json visibility_json(const Visibility& v) {
   json shape = json::object();
-  const PhantomShape& s = v.shape;
-  shape["semi_lr"] = number(s.semi_lr, "shape.semi_lr");
-  shape["semi_ap"] = number(s.semi_ap, "shape.semi_ap");
-  shape["semi_cc"] = number(s.semi_cc, "shape.semi_cc");
-  shape["posterior_flat"] = number(s.posterior_flat, "shape.posterior_flat");
-  shape["apex_taper"] = number(s.apex_taper, "shape.apex_taper");
-  shape["anterior_narrowing"] = number(s.anterior_narrowing, "shape.anterior_narrowing");
-  shape["asymmetry"] = number(s.asymmetry, "shape.asymmetry");
-  shape["lobe"] = number(s.lobe, "shape.lobe");
-  shape["lobe_width"] = number(s.lobe_width, "shape.lobe_width");
-  shape["lobe_direction"] = point(s.lobe_direction, "shape.lobe_direction");
-  shape["scale"] = number(s.scale, "shape.scale");
+  put_numbers(shape, v.shape, kShapeFields, "shape.");
+  shape["lobe_direction"] = point(v.shape.lobe_direction, "shape.lobe_direction");
   json grid = json::object();
   grid["origin"] = point(v.grid.origin, "grid.origin");
   grid["spacing"] = point(v.grid.spacing, "grid.spacing");
@@ -52,13 +78,7 @@ json visibility_json(const PhantomMetadata::Visibility& v) {
   json j = json::object();
   j["shape"] = std::move(shape);
   j["grid"] = std::move(grid);
-  j["probe_radius_mm"] = number(v.probe_radius_mm, "probe_radius_mm");
-  j["fan_half_angle_deg"] = number(v.fan_half_angle_deg, "fan_half_angle_deg");
-  j["fan_depth_mm"] = number(v.fan_depth_mm, "fan_depth_mm");
-  j["shadow_transmission"] = number(v.shadow_transmission, "shadow_transmission");
-  j["tangential_fade"] = number(v.tangential_fade, "tangential_fade");
-  j["tangential_cos"] = number(v.tangential_cos, "tangential_cos");
-  j["display_gamma"] = number(v.display_gamma, "display_gamma");
+  put_numbers(j, v, kVisibilityFields, "");
   return j;
 }
 
@@ -84,6 +104,11 @@ struct MetaReader {
   }
   Eigen::Vector3d pt(const json& obj, const std::string& path, const char* key) const {
     return r.point(member(obj, path, key), at(path, key));
+  }
+  /// Every field of `fields` from `obj`, each checked against its range.
+  template <class T, size_t N>
+  void numbers(const json& obj, const std::string& path, const NumberField<T> (&fields)[N], T& to) const {
+    for (const NumberField<T>& f : fields) to.*f.member = in_range(obj, path, f.key, f.lo, f.hi);
   }
   Eigen::Vector3d unit(const json& obj, const std::string& path, const char* key) const {
     const Eigen::Vector3d a = pt(obj, path, key);
@@ -175,17 +200,8 @@ PhantomMetadata parse_phantom_metadata(const std::string& text, const std::strin
     const json& s = in.member(v, V, "shape");
     in.r.object(s, S);
     PhantomShape& sh = vis.shape;
-    sh.semi_lr = in.in_range(s, S, "semi_lr", 1e-3, 1e3);
-    sh.semi_ap = in.in_range(s, S, "semi_ap", 1e-3, 1e3);
-    sh.semi_cc = in.in_range(s, S, "semi_cc", 1e-3, 1e3);
-    sh.posterior_flat = in.in_range(s, S, "posterior_flat", 1e-3, 1e3);
-    sh.apex_taper = in.in_range(s, S, "apex_taper", -0.9, 0.9);
-    sh.anterior_narrowing = in.in_range(s, S, "anterior_narrowing", -0.9, 0.9);
-    sh.asymmetry = in.in_range(s, S, "asymmetry", -0.9, 0.9);
-    sh.lobe = in.in_range(s, S, "lobe", -0.9, 10.0);
-    sh.lobe_width = in.in_range(s, S, "lobe_width", 1e-3, 10.0);
+    in.numbers(s, S, kShapeFields, sh);
     sh.lobe_direction = in.unit(s, S, "lobe_direction");
-    sh.scale = in.in_range(s, S, "scale", 1e-3, 1e3);
     sh.center = m.center;
     sh.volume_ml = m.volume_ml;
     const std::string G = V + ".grid";
@@ -205,13 +221,7 @@ PhantomMetadata parse_phantom_metadata(const std::string& text, const std::strin
     const Eigen::Matrix3d& D = vis.grid.direction;
     if ((D.transpose() * D - Eigen::Matrix3d::Identity()).norm() > 1e-6 || D.determinant() < 0)
       in.r.fail(G + ".direction", "must be a rotation (orthonormal columns, determinant 1)");
-    vis.probe_radius_mm = in.in_range(v, V, "probe_radius_mm", 1e-3, 1e3);
-    vis.fan_half_angle_deg = in.in_range(v, V, "fan_half_angle_deg", 0.0, 90.0);
-    vis.fan_depth_mm = in.in_range(v, V, "fan_depth_mm", 1e-3, 1e4);
-    vis.shadow_transmission = in.in_range(v, V, "shadow_transmission", 0.0, 1.0);
-    vis.tangential_fade = in.in_range(v, V, "tangential_fade", 0.0, 1.0);
-    vis.tangential_cos = in.in_range(v, V, "tangential_cos", 0.0, 1.0);
-    vis.display_gamma = in.in_range(v, V, "display_gamma", 1e-3, 10.0);
+    in.numbers(v, V, kVisibilityFields, vis);
     m.visibility = vis;
   }
   return m;

@@ -6,6 +6,7 @@
 // large mesh, killed after increasing delays).
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
+#include "support/files.h"
 
 #include <gtest/gtest.h>
 
@@ -25,12 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using trusmesh::testing::slurp;
 
 /// What atomic_writer_helper writes for COUNT and SEED.
 std::string helper_content(int count, int seed) {

@@ -14,6 +14,7 @@
 #include "io/mesh_io.h"
 #include "io/session_json.h"
 #include "support/cli_run.h"
+#include "support/sessions.h"
 
 #include <gtest/gtest.h>
 
@@ -210,24 +211,7 @@ TEST_F(BadInput, Images) {
 
 // --------------------------------------------------------------------- sessions
 
-std::string good_session_text() {
-  trusmesh::Session s;
-  int id = 1;
-  for (int axis : {0, 1, 2}) {
-    trusmesh::Contour c;
-    c.id = id++;
-    c.closed = true;
-    for (int i = 0; i < 24; ++i) {
-      const double a = 2 * M_PI * i / 24;
-      Eigen::Vector3d p = Eigen::Vector3d::Zero();
-      p[(axis + 1) % 3] = 10 * std::cos(a);
-      p[(axis + 2) % 3] = 10 * std::sin(a);
-      c.points.push_back(p);
-    }
-    s.contours.push_back(c);
-  }
-  return trusmesh::io::serialize_session(s);
-}
+std::string good_session_text() { return trusmesh::io::serialize_session(trusmesh::testing::three_axis_loops(10, 10)); }
 
 std::string session(const std::string& contours, const std::string& extra = "", int version = 1) {
   return R"({"format": "trusmesh.session", "version": )" + std::to_string(version) + extra + R"(, "contours": )" +

@@ -4,6 +4,7 @@
 // way a file can be wrong, atomic writes, and the real volumes in
 // ../shared/data where present.
 #include "io/image_io.h"
+#include "support/files.h"
 
 #include <gtest/gtest.h>
 
@@ -57,17 +58,8 @@ class ImageIo : public ::testing::Test {
   fs::path dir_;
 };
 
-std::string bytes_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void put_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
+std::string bytes_of(const std::string& path) { return trusmesh::testing::slurp(path); }
+using trusmesh::testing::put_bytes;
 
 template <typename T>
 std::string raw_of(const std::vector<T>& v) {

@@ -4,6 +4,7 @@
 #include "test_meshes.h"
 
 #include "vspring/validate.h"
+#include "support/files.h"
 
 #include <gtest/gtest.h>
 
@@ -51,17 +52,8 @@ class MeshIoTest : public ::testing::Test {
   fs::path dir_;
 };
 
-std::string bytes_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void put_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
+std::string bytes_of(const std::string& path) { return trusmesh::testing::slurp(path); }
+using trusmesh::testing::put_bytes;
 
 // A cube-sphere quad mesh with coordinates that are not short decimals, far
 // from the origin (world mm, as a scanner gives them).

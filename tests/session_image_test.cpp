@@ -8,6 +8,7 @@
 #include "io/session_image.h"
 #include "io/session_json.h"
 #include "support/cli_run.h"
+#include "support/sessions.h"
 
 #include <gtest/gtest.h>
 
@@ -29,21 +30,7 @@ class SessionImage : public trusmesh::testing::CliTest {
   void make(const std::string& image_bytes = "image bytes v1\n") {
     fs::create_directories(dir / "case" / "sessions");
     std::ofstream(dir / "case" / "image.mha", std::ios::binary) << image_bytes;
-    trusmesh::Session s;
-    int id = 1;
-    for (int axis : {0, 1, 2}) {
-      trusmesh::Contour c;
-      c.id = id++;
-      c.closed = true;
-      for (int i = 0; i < 24; ++i) {
-        const double a = 2 * M_PI * i / 24;
-        Eigen::Vector3d p = Eigen::Vector3d::Zero();
-        p[(axis + 1) % 3] = 10 * std::cos(a);
-        p[(axis + 2) % 3] = 8 * std::sin(a);
-        c.points.push_back(p);
-      }
-      s.contours.push_back(c);
-    }
+    trusmesh::Session s = trusmesh::testing::three_axis_loops(10, 8);
     session_path = (dir / "case" / "sessions" / "s.json").string();
     io::relink_image(s, session_path, (dir / "case" / "image.mha").string());
     io::write_session(session_path, s);

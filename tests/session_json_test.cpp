@@ -5,6 +5,7 @@
 // source and per-point confidence (issue 12: round trip, absent = "hand",
 // errors with the JSON path, unsavable values refused).
 #include "io/session_json.h"
+#include "support/files.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -60,12 +61,7 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using trusmesh::testing::slurp;
 
 Session rich_session() {
   Session s;

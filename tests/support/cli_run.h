@@ -6,6 +6,8 @@
 // slicer_interop_test and the studio GUI tests that compare with the CLI).
 #pragma once
 
+#include "files.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,14 +26,6 @@ struct CliResult {
   int code = -1;  ///< the exit code; -1 if the program did not exit normally
   std::string out, err;
 };
-
-/// The bytes of a file ("" if it cannot be read).
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// Single-quoted for /bin/sh.
 inline std::string sh_quote(const std::string& s) {
