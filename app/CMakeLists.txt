@@ -27,3 +27,12 @@ add_subdirectory(studio/model)
 if(TRUSMESH_BUILD_STUDIO)
   add_subdirectory(studio)
 endif()
+
+# The prior's pictures (issue 11; app/cli/prior_pictures.cpp): the modes and
+# the validation plot, rendered with VTK offscreen (vtkXYPlotActor: ChartsCore
+# would need MPI's C target at configure time).
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore RenderingCore RenderingOpenGL2
+  RenderingFreeType RenderingAnnotation IOImage)
+target_sources(trusmesh PRIVATE cli/prior_pictures.cpp)
+target_link_libraries(trusmesh PRIVATE ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS trusmesh MODULES ${VTK_LIBRARIES})

@@ -2,12 +2,19 @@
 // over seeds (issue 12, docs/assist.md): the same planes, priors and scoring
 // as tests/boundary_detector_test.cpp, as a table.
 //   build/bench/assist_study [SEEDS=5] [SPACING_MM=0.5] [DIFFICULTY=none|easy|clinical|hard]
-//   build/bench/assist_study --loop [SEEDS=5] [SPACING_MM=0.5] [DIFFICULTY=clinical] [PLANES=8]
+//   build/bench/assist_study --loop [SEEDS=5|A-B] [SPACING_MM=0.5] [DIFFICULTY=clinical] [PLANES=8]
 // --loop runs the assist loop (core/assist.h) from 2 of the demo session's
-// contours and scores it (the end-to-end target, docs/assist.md); with
-// TRUSMESH_ASSIST_VERBOSE=1 (or 2) it prints every plane and run (and the
-// bad points); TRUSMESH_ASSIST_BEAM_COS, _TRIM, _BAND, _MIN_CONFIDENCE and
-// _NO_PRIOR override AssistOptions for experiments.
+// contours and scores it (the end-to-end target, docs/assist.md); SEEDS
+// A-B runs seeds A to B (held-out seeds: 6-10, 11-20). It also prints the
+// accepted points' mean signed offset from the truth's cut (in the plane,
+// negative inside) and the invisible ones by cause. With TRUSMESH_ASSIST_VERBOSE=1 (or 2) it prints every
+// plane and run (and the bad points) and where the final surface is worst;
+// TRUSMESH_ASSIST_ORACLE=1 also fits the truth's visible cut on the same
+// planes instead of the proposals, =2 the accepted points moved onto the
+// truth (what perfect placement or perfect coverage would give);
+// TRUSMESH_ASSIST_DEFAULT_DETECTOR (the detector's own defaults instead of
+// assist_detector_options), _BEAM_COS, _TRIM, _BAND, _MIN_CONFIDENCE, _SIGMA,
+// _PRIOR_WEIGHT and _NO_PRIOR override AssistOptions for experiments.
 // Per seed: 7 planes through the gland x 3 priors (the truth's cut inflated
 // and deflated by 3 mm, an ellipse through 3 of its points), sampled at
 // 0.3 mm, median speckle reduction, detection with the probe's beam.
@@ -33,6 +40,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 using namespace trusmesh;
@@ -93,18 +101,50 @@ void print_planes(const AssistResult& r, const Phantom& ph, const PhantomVisibil
   }
 }
 
+/// With TRUSMESH_ASSIST_VERBOSE: where the final surface is farthest from
+/// the truth (both ways), and how far that is from every contour point and
+/// from every visited plane.
+void print_worst(const AssistResult& r, const Phantom& ph, const PhantomVisibility& vis) {
+  const vspring::TriMesh fit = vspring::triangulate(r.final_fit.mesh);
+  const SurfaceDistance to_fit(fit), to_truth(ph.truth);
+  const auto report = [&](const char* what, const Eigen::Vector3d& p, double err) {
+    double dc = 1e9, dp = 1e9;
+    for (const Contour& c : r.session.contours)
+      for (const auto& q : c.points) dc = std::min(dc, (q - p).norm());
+    for (const AssistPlane& pl : r.planes) dp = std::min(dp, std::abs((p - pl.plane.origin).dot(pl.plane.normal)));
+    const BoundaryVisibility b = vis.at(p);
+    std::printf("  worst %s: %.2f mm at (%.1f %.1f %.1f), %.1f mm from a contour point, %.1f mm from a visited plane, %s (cos %.2f)\n",
+                what, err, p.x(), p.y(), p.z(), dc, dp, b.why().c_str(), b.cos_incidence);
+  };
+  Eigen::Index bt = 0, bf = 0;
+  double et = -1, ef = -1;
+  for (Eigen::Index v = 0; v < ph.truth.V.rows(); ++v) {
+    const double x = to_fit.distance(ph.truth.V.row(v).transpose());
+    if (x > et) et = x, bt = v;
+  }
+  for (Eigen::Index v = 0; v < fit.V.rows(); ++v) {
+    const double x = to_truth.distance(fit.V.row(v).transpose());
+    if (x > ef) ef = x, bf = v;
+  }
+  report("truth->fit", ph.truth.V.row(bt).transpose(), et);
+  report("fit->truth", fit.V.row(bf).transpose(), ef);
+}
+
 /// --loop: the end-to-end target of issue 12. Per seed: the demo session's
 /// first contour and the first one on a plane >= 45 degrees from it (two
 /// hand-drawn partial contours), then the assist loop (core/assist.h) with
 /// PLANES planes, median speckle reduction and the beam; the accepted points
 /// scored against the truth and the visibility query, the final surface as
 /// `trusmesh eval` scores it (mean, Hausdorff, Dice at 0.25 mm).
-int loop_study(int seeds, double spacing, const std::string& difficulty, int planes) {
+int loop_study(int first_seed, int last_seed, double spacing, const std::string& difficulty, int planes) {
+  const int seeds = last_seed - first_seed + 1;
   std::printf("seed  contours  accepted_mm  points  within1mm  invisible  coverage  mean_mm  hausdorff_mm  dice    "
               "2-contour: mean  hausdorff  dice   seconds\n");
-  long all_points = 0, all_within = 0, all_hidden = 0;
+  long all_points = 0, all_within = 0, all_hidden = 0, all_signed_n = 0;
+  std::map<std::string, long> hidden_why;  // the invisible accepted points by cause
+  double all_signed = 0;
   double all_visible = 0, all_covered = 0, sum_mean = 0, sum_h = 0, sum_d = 0, worst_mean = 0, worst_h = 0, worst_d = 1;
-  for (int seed = 1; seed <= seeds; ++seed) {
+  for (int seed = first_seed; seed <= last_seed; ++seed) {
     PhantomOptions o;
     if (!set_difficulty(o, difficulty)) return 2;
     o.seed = static_cast<unsigned>(seed);
@@ -123,12 +163,15 @@ int loop_study(int seeds, double spacing, const std::string& difficulty, int pla
       }
     AssistOptions ao;
     ao.planes = planes;
+    if (std::getenv("TRUSMESH_ASSIST_DEFAULT_DETECTOR")) ao.detector = BoundaryDetectorOptions{};  // the detector's own defaults, for comparison
     if (!std::getenv("TRUSMESH_ASSIST_NO_PRIOR")) ao.fit.prior = io::shipped_prior();  // the shipped shape model
     ao.beam = BeamModel{ph.metadata.probe_origin, ph.metadata.probe_axis};
     if (const char* v = std::getenv("TRUSMESH_ASSIST_BEAM_COS")) ao.min_beam_cos = std::atof(v);  // experiments
     if (const char* v = std::getenv("TRUSMESH_ASSIST_TRIM")) ao.trim_mm = std::atof(v);
     if (const char* v = std::getenv("TRUSMESH_ASSIST_BAND")) ao.detector.band_mm = std::atof(v);
     if (const char* v = std::getenv("TRUSMESH_ASSIST_MIN_CONFIDENCE")) ao.min_confidence = std::atof(v);
+    if (const char* v = std::getenv("TRUSMESH_ASSIST_SIGMA")) ao.proposed_uncertainty_mm = std::atof(v);
+    if (const char* v = std::getenv("TRUSMESH_ASSIST_PRIOR_WEIGHT")) ao.fit.prior_weight = std::atof(v);
     ao.filter = [](std::vector<float>& px, const SliceGrid& g) {
       reduce_speckle(SpeckleFilter::median, px, g.width, g.height, g.spacing);
     };
@@ -137,8 +180,76 @@ int loop_study(int seeds, double spacing, const std::string& difficulty, int pla
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
     const AssistScore sc = score_assist(r, ph.truth, &vis);
-    if (std::getenv("TRUSMESH_ASSIST_VERBOSE")) print_planes(r, ph, vis);
+    if (std::getenv("TRUSMESH_ASSIST_VERBOSE")) {
+      print_planes(r, ph, vis);
+      print_worst(r, ph, vis);
+    }
+    {
+      // Signed in-plane offset of the accepted points from the truth's cut (negative: inside).
+      const MeshSlicer ts(ph.truth);
+      double sum = 0;
+      long cnt = 0;
+      for (const AssistPlane& p : r.planes) {
+        const SlicePlane sp(p.plane.origin, p.e1, p.e2);
+        const vspring::Points loop = ts.loop(p.plane);
+        std::vector<Eigen::Vector2d> l2;
+        for (Eigen::Index k = 0; k < loop.rows(); ++k) l2.push_back(sp.to_plane(loop.row(k).transpose()));
+        if (l2.size() < 3) continue;
+        for (int id : p.accepted_ids)
+          for (const Contour& c : r.session.contours)
+            if (c.id == id)
+              for (const auto& q : c.points) {
+                const Eigen::Vector2d x = sp.to_plane(q);
+                sum += (trusmesh::test::inside(l2, x) ? -1 : 1) * trusmesh::test::to_loop(l2, x);
+                ++cnt;
+              }
+      }
+      all_signed += sum, all_signed_n += cnt;
+    }
     const Reference ref(ph.truth);
+    if (std::getenv("TRUSMESH_ASSIST_ORACLE")) {
+      // Experiment: the truth's visible cut on the same planes, in stretches of >= 8 mm, as the proposals.
+      Session os = in;
+      int id = 1000;
+      const MeshSlicer ts(ph.truth);
+      for (const AssistPlane& p : r.planes) {
+        const vspring::Points loop = ts.loop(p.plane);
+        std::vector<Eigen::Vector3d> cur;
+        const auto flush = [&] {
+          double L = 0;
+          for (size_t k = 1; k < cur.size(); ++k) L += (cur[k] - cur[k - 1]).norm();
+          if (L >= 8.0) {
+            Contour c;
+            c.id = id++;
+            c.closed = false;
+            c.plane = p.plane;
+            c.points = cur;
+            c.uncertainty_mm = ao.proposed_uncertainty_mm;
+            os.contours.push_back(c);
+          }
+          cur.clear();
+        };
+        for (Eigen::Index k = 0; k < loop.rows(); ++k) {
+          const Eigen::Vector3d w = loop.row(k).transpose();
+          const BoundaryVisibility b = vis.at(w);
+          if (b.visible && b.cos_incidence >= ao.min_beam_cos) cur.push_back(w);
+          else flush();
+        }
+        flush();
+      }
+      if (std::string(std::getenv("TRUSMESH_ASSIST_ORACLE")) == "2") {
+        // The accepted contours with each point moved onto the truth: the same coverage, no error.
+        os = r.session;
+        const SurfaceDistance sd(ph.truth);
+        for (size_t k = in.contours.size(); k < os.contours.size(); ++k)
+          for (auto& q : os.contours[k].points) q = sd.closest_point(q);
+      }
+      const Evaluation eo = ref.evaluate(vspring::triangulate(vspring::fit_contours(to_fit_input(os), ao.fit).mesh));
+      std::printf("  oracle (%s): mean %.3f, hausdorff %.3f, dice %.4f\n",
+                  std::string(std::getenv("TRUSMESH_ASSIST_ORACLE")) == "2" ? "the accepted points moved onto the truth"
+                                                                           : "the truth's visible cut on the same planes",
+                  eo.symmetric.mean, eo.symmetric.max, eo.dice);
+    }
     const Evaluation e = ref.evaluate(vspring::triangulate(r.final_fit.mesh));
     const Evaluation e0 = ref.evaluate(vspring::triangulate(vspring::fit_contours(to_fit_input(in), ao.fit).mesh));
     std::printf("%4d  %8zu  %11.1f  %6ld  %8.1f%%  %8.2f%%  %7.1f%%  %7.3f  %12.3f  %.4f  %15.3f  %9.3f  %.4f  %7.1f\n", seed,
@@ -146,6 +257,14 @@ int loop_study(int seeds, double spacing, const std::string& difficulty, int pla
                 100 * sc.coverage(), e.symmetric.mean, e.symmetric.max, e.dice, e0.symmetric.mean, e0.symmetric.max,
                 e0.dice, sec);
     all_points += sc.points, all_within += sc.within_1mm, all_hidden += sc.hidden;
+    for (const AssistPlane& p : r.planes)
+      for (int id : p.accepted_ids)
+        for (const Contour& c : r.session.contours)
+          if (c.id == id)
+            for (const auto& q : c.points) {
+              const BoundaryVisibility b = vis.at(q);
+              if (!b.visible) ++hidden_why[b.why()];
+            }
     all_visible += sc.visible_mm, all_covered += sc.covered_mm;
     sum_mean += e.symmetric.mean, sum_h += e.symmetric.max, sum_d += e.dice;
     worst_mean = std::max(worst_mean, e.symmetric.mean), worst_h = std::max(worst_h, e.symmetric.max);
@@ -156,15 +275,33 @@ int loop_study(int seeds, double spacing, const std::string& difficulty, int pla
               all_points, 100.0 * all_within / std::max(1L, all_points), 100.0 * all_hidden / std::max(1L, all_points),
               100.0 * all_covered / std::max(1e-9, all_visible), sum_mean / seeds, worst_mean, sum_h / seeds, worst_h,
               sum_d / seeds, worst_d, spacing, difficulty.c_str(), planes);
+  std::printf(" accepted points' mean signed in-plane offset from the truth's cut: %+.3f mm (negative: inside)\n",
+              all_signed / std::max(1L, all_signed_n));
+  std::printf(" invisible accepted points by cause:");
+  for (const auto& [why, n] : hidden_why) std::printf(" %s: %ld;", why.c_str(), n);
+  std::printf("\n");
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::string(argv[1]) == "--loop")
-    return loop_study(argc > 2 ? std::atoi(argv[2]) : 5, argc > 3 ? std::atof(argv[3]) : 0.5,
-                      argc > 4 ? argv[4] : "clinical", argc > 5 ? std::atoi(argv[5]) : 8);
+  if (argc > 1 && std::string(argv[1]) == "--loop") {
+    // SEEDS: N (seeds 1..N) or A-B (seeds A..B, e.g. held-out 6-10).
+    int first = 1, last = 5;
+    if (argc > 2) {
+      const std::string a = argv[2];
+      const size_t dash = a.find('-');
+      if (dash == std::string::npos) last = std::atoi(a.c_str());
+      else first = std::atoi(a.substr(0, dash).c_str()), last = std::atoi(a.substr(dash + 1).c_str());
+    }
+    if (first < 1 || last < first) {
+      std::fprintf(stderr, "assist_study: seeds '%s' is not N or A-B with 1 <= A <= B\n", argv[2]);
+      return 2;
+    }
+    return loop_study(first, last, argc > 3 ? std::atof(argv[3]) : 0.5, argc > 4 ? argv[4] : "clinical",
+                      argc > 5 ? std::atoi(argv[5]) : 8);
+  }
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 5;
   const double spacing = argc > 2 ? std::atof(argv[2]) : 0.5;
   const std::string difficulty = argc > 3 ? argv[3] : "none";

@@ -2,6 +2,7 @@
 find_package(CGAL REQUIRED)
 add_library(trusmesh_core
   session.cpp
+  speckle_filter.cpp
   voxelize.cpp
   volume.cpp
   guidance.cpp

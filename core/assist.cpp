@@ -3,6 +3,7 @@
 // at the target, as the studio's N shows it).
 #include "core/assist.h"
 
+#include "core/contour_snap.h"
 #include "core/guidance.h"
 #include "core/mesh_slicer.h"
 #include "core/phantom_visibility.h"
@@ -122,6 +123,8 @@ double AssistResult::accepted_mm() const {
   for (const AssistPlane& p : planes) L += p.accepted_mm;
   return L;
 }
+
+BoundaryDetectorOptions assist_detector_options() { return snap_detector_options(); }
 
 SlicePlane next_slice_plane(const Plane& plane, const Eigen::Vector3d& in_plane_up) {
   const Eigen::Vector3d n = plane.normal.normalized();

@@ -4,7 +4,8 @@
 // studio's N), cut the fitted surface there as the prior (surface_prior),
 // sample the plane, speckle-reduce it (a callback: the filters are ITK's,
 // io/speckle.h, and core has no ITK), detect the boundary
-// (core/boundary_detector.h), accept every confident run (less the points
+// (core/boundary_detector.h, with snapping's placement settings:
+// assist_detector_options), accept every confident run (less the points
 // where the beam grazes the boundary, AssistOptions::min_beam_cos) as a new
 // contour (source "proposed", per-point confidence, on that plane), refit.
 // Measured figures: docs/assist.md, "The assist loop". The CLI
@@ -35,11 +36,21 @@ namespace trusmesh {
 /// volume (io::reduce_speckle fits: see make_speckle_filter in the CLI).
 using SliceFilter = std::function<void(std::vector<float>& pixels, const SliceGrid& grid)>;
 
+/// The detector's settings for the loop: snapping's (core/contour_snap.h
+/// snap_detector_options: the inside/outside means over 1.5-3 mm each side
+/// of a position instead of 1-2.5 mm, twice the capsule weight), so that the
+/// bright capsule does not fall into the outside window of positions just
+/// inside it. With the detector's defaults the accepted points lay 0.48 mm
+/// inside the true boundary on average (the fit follows them: the surface
+/// shrinks); with these, 0.10 mm, and more of the visible boundary passes
+/// the confidence (docs/assist.md, "The end-to-end target").
+BoundaryDetectorOptions assist_detector_options();
+
 struct AssistOptions {
   int planes = 8;                 ///< K: planes visited (>= 1)
   double min_confidence = 0.5;    ///< a run's points all have at least this (the detector's min_confidence), in (0, 1]
   std::optional<BeamModel> beam;  ///< the probe's beam (world), if known: weights the capsule echo, refuses faded head-on parts
-  BoundaryDetectorOptions detector;  ///< min_confidence is replaced by the one above
+  BoundaryDetectorOptions detector = assist_detector_options();  ///< min_confidence is replaced by the one above
   double pixel_mm = 0.3;          ///< the slice's sampling (plane mm)
   /// The uncertainty sigma (mm) stored with each accepted contour
   /// (Contour::uncertainty_mm); NaN: none stored (the session's default applies).

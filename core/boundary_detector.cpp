@@ -395,6 +395,48 @@ std::vector<Eigen::Vector2d> ellipse_prior(const std::vector<Eigen::Vector2d>& c
   return circle(p + cc, cc.norm());
 }
 
+std::vector<Eigen::Vector2d> clicks_prior(const std::vector<Eigen::Vector2d>& clicks, int points) {
+  for (const auto& c : clicks)
+    if (!c.allFinite()) throw std::invalid_argument("ellipse prior: a clicked point is not finite");
+  if (clicks.size() < 2)
+    throw std::invalid_argument("ellipse prior: needs 2 or 3 clicked points, got " + std::to_string(clicks.size()));
+  if (clicks.size() <= 3) return ellipse_prior(clicks, points);
+  if (points < 8) throw std::invalid_argument("ellipse prior: needs >= 8 points");
+  // The major axis: the two points farthest apart.
+  size_t a = 0, b = 1;
+  double best = -1;
+  for (size_t i = 0; i < clicks.size(); ++i)
+    for (size_t j = i + 1; j < clicks.size(); ++j)
+      if ((clicks[i] - clicks[j]).norm() > best) best = (clicks[i] - clicks[j]).norm(), a = i, b = j;
+  if (!(best > 1.0)) throw std::invalid_argument("ellipse prior: the points are less than 1 mm apart");
+  const Eigen::Vector2d centre = 0.5 * (clicks[a] + clicks[b]);
+  const Eigen::Vector2d ex = (clicks[b] - clicks[a]).normalized(), ey(-ex.y(), ex.x());
+  const double ra = 0.5 * best;
+  // 1 / b^2 by least squares: minimise sum ((x/a)^2 + y^2 k - 1)^2 over k.
+  double num = 0, den = 0, far = -1;
+  size_t c = a;
+  for (size_t i = 0; i < clicks.size(); ++i) {
+    if (i == a || i == b) continue;
+    const Eigen::Vector2d q = clicks[i] - centre;
+    const double x = q.dot(ex), y = q.dot(ey);
+    if (std::abs(y) > far) far = std::abs(y), c = i;
+    const double s = 1 - (x / ra) * (x / ra);
+    if (s > 0.06 && std::abs(y) > 0.5) num += y * y * s, den += y * y * y * y;
+  }
+  if (!(far > 1.0)) throw std::invalid_argument("ellipse prior: the clicked points are collinear");
+  if (!(den > 0) || !(num > 0)) return ellipse_prior({clicks[a], clicks[b], clicks[c]}, points);
+  const double rb = 1.0 / std::sqrt(num / den);
+  constexpr double kPi = 3.14159265358979323846;
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<size_t>(points));
+  for (int k = 0; k < points; ++k) {
+    const double t = 2 * kPi * k / points;
+    out.emplace_back(centre + ra * std::cos(t) * ex + rb * std::sin(t) * ey);
+  }
+  if (signed_area(out) < 0) std::reverse(out.begin(), out.end());
+  return out;
+}
+
 std::vector<Eigen::Vector2d> surface_prior(const MeshSlicer& surface, const SlicePlane& plane) {
   const vspring::Points loop = surface.loop(plane.plane());
   std::vector<Eigen::Vector2d> out;

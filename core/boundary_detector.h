@@ -164,6 +164,18 @@ BoundaryProposal detect_boundary_open(const SliceImage& image, const std::vector
 /// for another count, coincident points or a degenerate ellipse.
 std::vector<Eigen::Vector2d> ellipse_prior(const std::vector<Eigen::Vector2d>& clicks, int points = 128);
 
+/// A prior from the points of a stroke the user clicked on the boundary
+/// before a surface exists (plane mm; the studio's P in Draw mode): 2 or 3
+/// points give ellipse_prior(clicks). 4 or more: the ellipse whose major
+/// axis joins the two points farthest apart (as for 3) and whose minor
+/// radius fits the other points' (x / a)^2 + (y / b)^2 = 1 by least squares
+/// over those within the axis's span (|x| < 0.97 a); if none is, the
+/// 3-point ellipse through the two ends and the point farthest from their
+/// chord. Counter-clockwise, `points` points. Throws std::invalid_argument
+/// for fewer than 2 points, a non-finite point, points less than 1 mm apart,
+/// collinear points or a degenerate ellipse (the message says which).
+std::vector<Eigen::Vector2d> clicks_prior(const std::vector<Eigen::Vector2d>& clicks, int points = 128);
+
 /// A prior from a surface: the longest loop where the plane cuts it
 /// (MeshSlicer::loop), in plane mm, counter-clockwise. Empty if the plane
 /// misses the surface.

@@ -69,6 +69,11 @@ struct Display {
   double window = 255;
   double level = 127.5;
   ExtraFields extra;
+  /// The speckle reduction of the slice on screen ("speckle"): the name of an
+  /// io/speckle.h SpeckleFilter, as speckle_filter_name() spells it ("off",
+  /// "median", "curvature-flow", "anisotropic-diffusion"; the reader checks
+  /// it, core/ stays ITK-free). Absent: off, and kept absent on re-save.
+  std::optional<std::string> speckle;  // after `extra`: Display{window, level, extras} still means what it did
 };
 
 /// A whole session (format "trusmesh.session", version 1; see

@@ -3,6 +3,7 @@
 #include "core/text.h"
 #include "io/json_util.h"
 #include "io/shape_model_io.h"
+#include "core/speckle_filter.h"
 
 #include <nlohmann/json.hpp>
 #include <openssl/evp.h>
@@ -32,7 +33,7 @@ constexpr const char* kFormat = "trusmesh.session";
 
 const std::set<std::string> kTopKeys = {"format", "version", "units", "image", "display", "uncertainty_mm", "contours", "fit"};
 const std::set<std::string> kImageKeys = {"path", "sha256"};
-const std::set<std::string> kDisplayKeys = {"window", "level"};
+const std::set<std::string> kDisplayKeys = {"window", "level", "speckle"};
 const std::set<std::string> kContourKeys = {"id", "closed", "source", "uncertainty_mm", "plane", "points", "confidence"};
 const std::set<std::string> kFitKeys = {"resolution",        "levels",         "normal_spring",  "tangential_spring",
                                         "external_spring",   "sample_spacing_mm", "tolerance_mm", "max_iterations",
@@ -226,6 +227,13 @@ json session_json(const Session& s) {
     json d = json::object();
     d["window"] = s.display->window;
     d["level"] = s.display->level;
+    if (s.display->speckle) {  // only when set, so that an older session re-saves unchanged
+      try {
+        d["speckle"] = speckle_filter_name(parse_speckle_filter(*s.display->speckle));
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("cannot save the session: display.speckle: ") + e.what());
+      }
+    }
     add_extras(d, s.display->extra, kDisplayKeys, "display");
     root["display"] = d;
   }
@@ -326,6 +334,15 @@ Session parse_session(const std::string& json_text, const std::string& source_na
     Display disp;
     if (d.contains("window")) disp.window = r.number_at_least(d.at("window"), "display.window", 0, true);
     if (d.contains("level")) disp.level = r.number(d.at("level"), "display.level");
+    if (d.contains("speckle")) {
+      const std::string name = r.string(d.at("speckle"), "display.speckle");
+      try {
+        disp.speckle = speckle_filter_name(parse_speckle_filter(name));
+      } catch (const std::invalid_argument&) {
+        r.fail("display.speckle", "expected \"off\", \"median\", \"curvature-flow\" or \"anisotropic-diffusion\", got \"" +
+                                      name + "\"");
+      }
+    }
     disp.extra = Reader::extras(d, kDisplayKeys);
     s.display = disp;
   }

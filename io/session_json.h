@@ -25,7 +25,8 @@ namespace trusmesh::io {
 /// normals (normalised to unit length), uncertainties ("uncertainty_mm" of a
 /// contour and of the session: numbers >= 0, mm), a contour's "source"
 /// ("hand", "snapped" or "proposed"; absent: hand) and "confidence" (one
-/// number in [0, 1] per point), and the ranges of the "fit" options.
+/// number in [0, 1] per point), "display.speckle" (io/speckle.h's filter
+/// names; stored canonical, '_' read as '-'), and the ranges of the "fit" options.
 /// An empty "contours" array is valid (a new session); a missing one is not.
 Session parse_session(const std::string& json_text, const std::string& source_name);
 
@@ -43,11 +44,12 @@ Session read_session(const std::string& path);
 /// records the options in full. The "uncertainty_mm" of a contour and of the
 /// session are written only when set (std::optional), so a session without
 /// them re-saves without them; so are a contour's "source" and "confidence"
-/// (Contour::source set, Contour::confidence not empty). Throws
+/// (Contour::source set, Contour::confidence not empty), and so is
+/// "display.speckle" (Display::speckle set). Throws
 /// std::invalid_argument for a session that could not be read back: a
 /// non-finite coordinate, a contour id <= 0 or repeated, a negative or
 /// non-finite uncertainty, a confidence count other than the point count or a
-/// value outside [0, 1] (or NaN), an ExtraFields value
+/// value outside [0, 1] (or NaN), a display.speckle that is not a filter's name, an ExtraFields value
 /// that is not valid JSON or whose key is a known field.
 std::string serialize_session(const Session& session);
 

@@ -21,21 +21,12 @@
 // while filtering and are NaN again in the output.
 #pragma once
 
+#include "core/speckle_filter.h"  // SpeckleFilter and its names
+
 #include <string>
 #include <vector>
 
 namespace trusmesh {
-
-/// The speckle filters the studio offers (View > Speckle reduction).
-enum class SpeckleFilter { off, median, curvature_flow, anisotropic_diffusion };
-
-/// "off", "median", "curvature-flow", "anisotropic-diffusion".
-const char* speckle_filter_name(SpeckleFilter f);
-/// The inverse of speckle_filter_name (also accepts '_' for '-'); throws
-/// std::invalid_argument naming the value and the choices.
-SpeckleFilter parse_speckle_filter(const std::string& name);
-/// All four, in menu order.
-std::vector<SpeckleFilter> speckle_filters();
 
 /// full: the setting's filter; cheap: while the plane moves, a 3x3 median at
 /// twice the working pixel whatever the filter (off stays off); refine with

@@ -5,12 +5,14 @@
 // through 3 truth points: precision against the true surface, refusal in the
 // the parts the phantom's visibility query (core/phantom_visibility.h) says
 // cannot be seen (faded sectors, calcification shadows, a grazing beam),
-// coverage of the visible boundary, run lengths, determinism; and the
-// helpers (priors, grids) and bad input.
+// coverage of the visible boundary, run lengths, determinism; the studio's
+// P before a surface exists (3 clicks on the boundary, clicks_prior) at the
+// clinical preset over 5 seeds; and the helpers (priors, grids) and bad input.
 #include "core/boundary_detector.h"
 
 #include "core/mesh_slicer.h"
 #include "core/phantom.h"
+#include "core/phantom_visibility.h"
 #include "core/surface_distance.h"
 #include "io/speckle.h"
 #include "tests/support/plane_curves.h"
@@ -308,7 +310,105 @@ TEST(BoundaryDetectorPhantom, Deterministic) {
   EXPECT_EQ(a.trace.offset, b.trace.offset);
 }
 
+TEST(BoundaryDetectorPhantom, ThreeClicksOnTheBoundaryAtClinicalOverSeeds) {
+  // The studio's P before a surface exists: 3 clicks on the boundary (the
+  // truth's cut: the two points farthest apart and the one farthest from
+  // their chord) make the prior (clicks_prior), then as the studio does:
+  // median speckle reduction, the beam from the phantom. At the clinical
+  // preset, over 5 seeds, on the test planes.
+  const BoundaryDetectorOptions opt;
+  Score total;
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u}) {
+    PhantomOptions o;
+    apply_difficulty(o, PhantomDifficulty::Clinical);
+    o.seed = seed;
+    o.spacing_mm = 0.5;
+    o.mesh_resolution = 48;
+    o.threads = 2;
+    const Phantom ph = make_phantom(o);
+    const MeshSlicer slicer(ph.truth);
+    const SurfaceDistance dist(ph.truth);
+    const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
+    Score s;
+    double worst_off = 0;  // the farthest the ellipse strays from the true cut, mm
+    for (const SlicePlane& plane : test_planes(ph)) {
+      const std::vector<Eigen::Vector2d> cut = truth_cut(slicer, plane);
+      ASSERT_GE(cut.size(), 20u);
+      const std::vector<Eigen::Vector2d> prior = clicks_prior(three_points(cut));
+      for (const auto& q : cut) worst_off = std::max(worst_off, trusmesh::test::to_loop(prior, q));
+      const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
+      SliceImage im = sample_slice(ph.volume, plane, grid);
+      reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);
+      const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
+      const BoundaryProposal p = detect_boundary(im, prior, opt, &beam);
+      for (const auto& run : p.runs) {
+        s.shortest_run = std::min(s.shortest_run, run.length_mm);
+        for (const auto& w : run.world) {
+          ++s.points;
+          if (dist.distance(w) <= 1.0) ++s.within_1mm;
+          if (!vis.visible(w)) ++s.hidden;
+        }
+      }
+    }
+    std::printf("seed %u clinical, 3 clicks: %ld points, %.1f%% within 1 mm, %.2f%% hidden, shortest run %.1f mm; "
+                "the ellipse up to %.1f mm off the true cut\n",
+                seed, s.points, 100.0 * s.within_1mm / std::max(1L, s.points), 100.0 * s.hidden / std::max(1L, s.points),
+                s.shortest_run, worst_off);
+    EXPECT_GT(s.points, 300) << "seed " << seed;
+    EXPECT_GE(static_cast<double>(s.within_1mm) / std::max(1L, s.points), 0.93) << "seed " << seed;
+    total.points += s.points, total.within_1mm += s.within_1mm, total.hidden += s.hidden;
+    total.shortest_run = std::min(total.shortest_run, s.shortest_run);
+  }
+  const double precision = static_cast<double>(total.within_1mm) / std::max(1L, total.points);
+  std::printf("5 seeds clinical, 3 clicks: %ld points, %.1f%% within 1 mm, %.2f%% hidden\n", total.points,
+              100 * precision, 100.0 * total.hidden / std::max(1L, total.points));
+  EXPECT_GE(precision, 0.95);
+  EXPECT_GE(total.shortest_run, 8.0);
+}
+
 // --- helpers and bad input --------------------------------------------------------
+
+TEST(BoundaryDetector, ClicksPriorFitsMoreThanThreeClicks) {
+  // 2 and 3 clicks: ellipse_prior itself.
+  const std::vector<Eigen::Vector2d> three = {{-20, 1}, {20, 1}, {0, 13}};
+  EXPECT_EQ(clicks_prior(three, 90), ellipse_prior(three, 90));
+  EXPECT_EQ(clicks_prior({{0, 0}, {10, 0}}, 64), ellipse_prior({{0, 0}, {10, 0}}, 64));
+  // 5 clicks on a rotated ellipse (a = 20, b = 12, centre (3, -2), 30 deg),
+  // the two ends of its major axis among them: the ellipse comes back.
+  const Eigen::Vector2d c(3, -2), ex(std::cos(30 * kDeg), std::sin(30 * kDeg)), ey(-ex.y(), ex.x());
+  auto on = [&](double t) { return Eigen::Vector2d(c + 20 * std::cos(t) * ex + 12 * std::sin(t) * ey); };
+  const std::vector<Eigen::Vector2d> five = {on(0), on(1.1), on(kPi), on(2.2), on(4.4)};
+  const std::vector<Eigen::Vector2d> e = clicks_prior(five, 360);
+  ASSERT_EQ(e.size(), 360u);
+  double area2 = 0;
+  for (size_t i = 0; i < e.size(); ++i) {
+    const Eigen::Vector2d q = e[i] - c;
+    EXPECT_NEAR(std::pow(q.dot(ex) / 20, 2) + std::pow(q.dot(ey) / 12, 2), 1.0, 1e-9);
+    const Eigen::Vector2d& u = e[i];
+    const Eigen::Vector2d& v = e[(i + 1) % e.size()];
+    area2 += u.x() * v.y() - u.y() * v.x();
+  }
+  EXPECT_GT(area2, 0) << "counter-clockwise";
+  // Noisy clicks (+-0.5 mm): within 1 mm of each.
+  const std::vector<Eigen::Vector2d> noisy = {on(0) + Eigen::Vector2d(0.3, -0.2), on(0.8) + Eigen::Vector2d(-0.4, 0.1),
+                                              on(1.9) + Eigen::Vector2d(0.2, 0.5), on(kPi) + Eigen::Vector2d(0.1, 0.1),
+                                              on(4.0) + Eigen::Vector2d(-0.3, -0.4), on(5.3)};
+  const std::vector<Eigen::Vector2d> en = clicks_prior(noisy, 720);
+  for (const auto& q : noisy) {
+    double best = 1e9;
+    for (const auto& p : en) best = std::min(best, (p - q).norm());
+    EXPECT_LT(best, 1.0);
+  }
+  // All but the ends at the ends of the axis: the 3-point ellipse through the farthest from the chord.
+  const std::vector<Eigen::Vector2d> ends = {{-20, 0}, {20, 0}, {19.9, 1.5}, {-19.9, -1.2}};
+  EXPECT_EQ(clicks_prior(ends, 64), ellipse_prior({{-20, 0}, {20, 0}, {19.9, 1.5}}, 64));
+  // Bad input.
+  EXPECT_THROW(clicks_prior({}), std::invalid_argument);
+  EXPECT_THROW(clicks_prior({{0, 0}}), std::invalid_argument);
+  EXPECT_THROW(clicks_prior({{0, 0}, {0.2, 0}, {0, 0.2}, {0.1, 0.1}}), std::invalid_argument);          // < 1 mm apart
+  EXPECT_THROW(clicks_prior({{0, 0}, {10, 0}, {5, 0.2}, {7, -0.3}}), std::invalid_argument);            // collinear
+  EXPECT_THROW(clicks_prior({{0, 0}, {10, 0}, {5, std::nan("")}, {7, 3}}), std::invalid_argument);  // not finite
+}
 
 TEST(BoundaryDetector, EllipsePriorPassesThroughTheClicks) {
   const std::vector<Eigen::Vector2d> clicks = {{-20, 1}, {20, 1}, {0, 13}};

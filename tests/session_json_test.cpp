@@ -3,7 +3,8 @@
 // uncertainty (issue 10: the optional "uncertainty_mm" of a contour and of
 // the session, old sessions re-saved unchanged, to_fit_input); a contour's
 // source and per-point confidence (issue 12: round trip, absent = "hand",
-// errors with the JSON path, unsavable values refused).
+// errors with the JSON path, unsavable values refused); the display's speckle
+// filter (issue 12: round trip, absent = off and kept absent, bad values).
 #include "io/session_json.h"
 #include "support/files.h"
 
@@ -353,6 +354,11 @@ INSTANTIATE_TEST_SUITE_P(
                   "image.sha256: expected 64 hexadecimal digits"},
         ErrorCase{"display_window", doc("[]", R"("display": {"window": 0}, )"), "display.window: must be > 0, got 0"},
         ErrorCase{"display_level", doc("[]", R"("display": {"level": true}, )"), "display.level: expected a number, got boolean true"},
+        // issue 12: the display's speckle filter
+        ErrorCase{"display_speckle_unknown", doc("[]", R"("display": {"speckle": "gaussian"}, )"),
+                  "display.speckle: expected \"off\", \"median\", \"curvature-flow\" or \"anisotropic-diffusion\", got \"gaussian\""},
+        ErrorCase{"display_speckle_type", doc("[]", R"("display": {"speckle": true}, )"),
+                  "display.speckle: expected a string, got boolean true"},
         ErrorCase{"fit_type", doc("[]", R"("fit": [], )"), "fit: expected an object, got an array of 0 values"},
         ErrorCase{"fit_resolution_range", doc("[]", R"("fit": {"resolution": 65}, )"),
                   "fit.resolution: must be an integer from 1 to 64, got 65"},
@@ -739,4 +745,57 @@ TEST(SessionJsonSource, UnsavableValuesAreRefusedBeforeWriting) {
   std::ofstream(path, std::ios::binary) << "old bytes";
   EXPECT_THROW(trusmesh::io::write_session(path, s), std::invalid_argument);
   EXPECT_EQ(slurp(path), "old bytes");
+}
+
+// ------------------------------------------------------------ display speckle (issue 12)
+
+TEST(SessionJson, DisplaySpeckleRoundTripsAndAbsentStaysAbsent) {
+  for (const char* name : {"off", "median", "curvature-flow", "anisotropic-diffusion"}) {
+    Session s;
+    s.display = trusmesh::Display{180, 60, {}, std::string(name)};
+    const std::string text = serialize_session(s);
+    const Session back = parse_session(text, kSource);
+    ASSERT_TRUE(back.display && back.display->speckle) << name;
+    EXPECT_EQ(*back.display->speckle, name);
+    EXPECT_EQ(serialize_session(back), text) << "a second round changes nothing";
+    EXPECT_EQ(nlohmann::json::parse(text)["display"]["speckle"], name);
+  }
+  // The underscore spelling (as io::parse_speckle_filter accepts it) reads as the canonical name.
+  const Session u = parse_session(doc("[]", R"("display": {"speckle": "curvature_flow"}, )"), kSource);
+  EXPECT_EQ(u.display->speckle.value_or(""), "curvature-flow");
+  // A session without it: no speckle (the studio shows it off), and none is written back.
+  const std::string old = doc("[]", R"("display": {"window": 100, "level": 50}, )");
+  const Session o = parse_session(old, kSource);
+  ASSERT_TRUE(o.display);
+  EXPECT_FALSE(o.display->speckle);
+  EXPECT_FALSE(nlohmann::json::parse(serialize_session(o))["display"].contains("speckle"));
+  // Written after window and level, before kept unknown fields.
+  Session k = parse_session(doc("[]", R"("display": {"zoom": 2, "speckle": "median", "window": 100, "level": 50}, )"), kSource);
+  const std::string text = serialize_session(k);
+  EXPECT_LT(text.find("\"level\""), text.find("\"speckle\""));
+  EXPECT_LT(text.find("\"speckle\""), text.find("\"zoom\""));
+}
+
+TEST(SessionJson, DisplaySpeckleUnknownValueIsRefusedOnSaveAndNamesTheFileOnRead) {
+  Session s;
+  s.display = trusmesh::Display{180, 60, {}, std::string("blur")};
+  try {
+    serialize_session(s);
+    ADD_FAILURE() << "saved an unknown speckle filter";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("display.speckle"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("blur"), std::string::npos) << e.what();
+  }
+  TempDir dir;
+  const fs::path file = dir.path / "bad-speckle.json";
+  std::ofstream(file) << doc("[]", R"("display": {"window": 100, "level": 50, "speckle": "Median"}, )");
+  try {
+    trusmesh::io::read_session(file.string());
+    ADD_FAILURE() << "read an unknown speckle filter";
+  } catch (const FileError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(file.string()), std::string::npos) << m;
+    EXPECT_NE(m.find("display.speckle"), std::string::npos) << m;
+    EXPECT_NE(m.find("\"Median\""), std::string::npos) << m;
+  }
 }

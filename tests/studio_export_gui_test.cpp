@@ -614,10 +614,16 @@ TEST_F(StudioExport, ACopyLeftByADeadStudioIsOfferedAndCanBeDiscardedOneOfALiveO
   ASSERT_GT(dead, 0);
   gone.kill();
   ASSERT_TRUE(gone.waitForFinished(10000));
-  auto write_copy = [&](qint64 pid) {
+  auto write_copy = [&](qint64 pid, bool with_display = false) {
     Session s;
     s.contours.push_back(ellipsoid_contours(test_volume().grid)[1]);
     s.contours.back().id = 7;
+    if (with_display) {  // window/level and the speckle filter come back with the copy
+      s.display = Display{};
+      s.display->window = 100;
+      s.display->level = 40;
+      s.display->speckle = "median";
+    }
     s.extra["recovery"] = "{\"pid\":" + std::to_string(pid) + "}";
     io::write_session(file.toStdString(), s);
   };
@@ -641,16 +647,27 @@ TEST_F(StudioExport, ACopyLeftByADeadStudioIsOfferedAndCanBeDiscardedOneOfALiveO
   EXPECT_TRUE(QFileInfo::exists(aside));
   EXPECT_TRUE(w->sessionModel()->session().contours.empty());
 
-  // A dead writer, answered "restore": the contour is back, unsaved.
-  write_copy(dead);
+  // A dead writer, answered "restore": the contour is back, unsaved, with
+  // the copy's window/level and speckle filter.
+  write_copy(dead, true);
   w->recovery()->setAnswer(Recovery::Answer::Restore);
   open_test_volume();
   ASSERT_EQ(w->sessionModel()->session().contours.size(), 1u);
   EXPECT_EQ(w->sessionModel()->session().contours[0].id, 7);
   EXPECT_TRUE(w->sessionModel()->dirty());
+  EXPECT_EQ(w->coordinator()->speckle(), SpeckleFilter::median);
+  EXPECT_DOUBLE_EQ(w->coordinator()->windowLevel().window, 100);
+  EXPECT_DOUBLE_EQ(w->coordinator()->windowLevel().level, 40);
   qint64 pid = 0;
   read_recovery(file, &pid);
   EXPECT_EQ(pid, QCoreApplication::applicationPid());  // the copy is this window's now
+  // ... and the copy it writes at the next change keeps the filter.
+  w->sessionModel()->addContour(ellipsoid_contours(test_volume().grid)[0]);
+  settle();
+  const Session written = io::read_session(file.toStdString());
+  ASSERT_TRUE(written.display && written.display->speckle);
+  EXPECT_EQ(*written.display->speckle, "median");
+
 }
 
 TEST(StudioRecovery, AStudioKilledAfterTwoContoursIsRestoredWithBothOnTheNextStart) {

@@ -11,8 +11,13 @@
 //       [--schemes 3,1] [--prior-weight W]   leave-one-out: for each gland, a
 //       model built without it; contours cut from it; fits with the prior,
 //       without it, and the RBF baseline (closed contours only); scored
-//       against the gland. DIR/prior-validation.{csv,md} (+ .png by gnuplot).
+//       against the gland. DIR/prior-validation.{csv,md,dat,png}.
+//   prior render MODEL -o DIR [--modes 3]   DIR/modeK.png: mean -2 SD, mean,
+//       mean +2 SD of the first modes (VTK offscreen; prior_pictures.h).
+//   prior plot CSV -o PNG   the validation table (mean, Hausdorff, Dice vs
+//       contours, per method and scheme) as a plot.
 #include "app/cli/commands.h"
+#include "app/cli/prior_pictures.h"
 
 #include "core/evaluate.h"
 #include "core/parallel.h"
@@ -141,6 +146,7 @@ struct ValidateArgs {
   int seeds = 2;
   int modes = 10;
   double prior_weight = 1.0;
+  bool plot = false;
 };
 
 struct Case {
@@ -287,13 +293,37 @@ int run_validate(const ValidateArgs& a) {
   io::write_text_atomically(a.output + "/prior-validation.md", md.str());
   io::write_text_atomically(a.output + "/prior-validation.dat", dat.str());
   std::cout << md.str();
+  if (a.plot) {
+    plot_validation(a.output + "/prior-validation.csv", a.output + "/prior-validation.png");
+    std::cerr << "wrote " << a.output << "/prior-validation.png\n";
+  }
+  return kExitOk;
+}
+
+int run_render(const std::string& model_path, const std::string& dir, int modes) {
+  const std::shared_ptr<const io::ShapeModelFile> f =
+      model_path == "shipped" ? io::shipped_shape_model() : std::make_shared<const io::ShapeModelFile>(io::read_shape_model(model_path));
+  const vspring::ShapeModel& m = f->model;
+  if (!std::filesystem::is_directory(dir)) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir)) throw io::FileError(dir, "cannot create the folder");
+  }
+  for (const std::string& p : render_mode_pictures(m, modes, dir)) std::printf("wrote %s\n", p.c_str());
+  return kExitOk;
+}
+
+int run_plot(const std::string& csv, const std::string& png) {
+  io::check_writable(png);
+  plot_validation(csv, png);
+  std::printf("wrote %s\n", png.c_str());
   return kExitOk;
 }
 
 }  // namespace
 
 Command add_prior_command(CLI::App& parent) {
-  CLI::App* app = parent.add_subcommand("prior", "The anatomical prior (statistical shape model): build, info, validate");
+  CLI::App* app = parent.add_subcommand("prior", "The anatomical prior (statistical shape model): build, info, validate, render, plot");
   app->require_subcommand(1);
   auto build = std::make_shared<BuildArgs>();
   CLI::App* b = app->add_subcommand("build", "Build a shape model from prostate label maps (label > 0)");
@@ -317,9 +347,25 @@ Command add_prior_command(CLI::App& parent) {
   v->add_option("--seeds", val->seeds, "Seeds per case")->check(CLI::Range(1, 20))->capture_default_str();
   v->add_option("--modes", val->modes, "Modes kept")->check(CLI::Range(1, 64))->capture_default_str();
   v->add_option("--prior-weight", val->prior_weight, "Prior weight")->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  v->add_flag("--plot", val->plot, "Also draw DIR/prior-validation.png (VTK offscreen; needs a display, e.g. xvfb-run)");
+  struct RenderArgs {
+    std::string model, output;
+    int modes = 3;
+  };
+  auto ren = std::make_shared<RenderArgs>();
+  CLI::App* r = app->add_subcommand("render", "Pictures of the first modes: mean -2 SD, mean, mean +2 SD (VTK offscreen)");
+  r->add_option("model", ren->model, "Model file, or 'shipped'")->required();
+  r->add_option("-o,--output", ren->output, "Output folder (modeK.png)")->required();
+  r->add_option("--modes", ren->modes, "Modes drawn")->check(CLI::Range(1, 64))->capture_default_str();
+  auto plot = std::make_shared<std::pair<std::string, std::string>>();
+  CLI::App* p = app->add_subcommand("plot", "Plot a `prior validate` table (mean, Hausdorff, Dice vs contours)");
+  p->add_option("csv", plot->first, "prior-validation.csv")->required();
+  p->add_option("-o,--output", plot->second, "PNG to write")->required();
   return {app, [=]() {
             if (b->parsed()) return run_build(*build);
             if (i->parsed()) return run_info(*info_path, *info_json);
+            if (r->parsed()) return run_render(ren->model, ren->output, ren->modes);
+            if (p->parsed()) return run_plot(plot->first, plot->second);
             return run_validate(*val);
           }};
 }

@@ -48,3 +48,7 @@ vtk_module_autoinit(TARGETS trusmesh-studio MODULES ${VTK_LIBRARIES})
 
 # Propose contours (P, issue 12): the boundary detector's runs on the current slice.
 target_sources(trusmesh_studio PRIVATE proposal.cpp)
+
+# View > Speckle reduction and snapping in Draw mode (issue 12): the detector's
+# slice and beam shared by proposing and snapping, and the snap controller (G).
+target_sources(trusmesh_studio PRIVATE detector_slice.cpp snapping.cpp)

@@ -200,6 +200,13 @@ void LiveFit::apply(const std::shared_ptr<const FitOutcome>& o) {
     surface_->setMesh(nullptr, {});
     cut_->setSlicer(nullptr);
   }
+  // The 3D view frames the first final surface with the contours (once).
+  std::optional<Eigen::AlignedBox3d> box;
+  if (o->ok() && o->fit.mesh.V.rows() > 0) {
+    const vspring::Points& V = o->fit.mesh.V;
+    box = Eigen::AlignedBox3d(V.colwise().minCoeff().transpose(), V.colwise().maxCoeff().transpose());
+  }
+  volume_->setSurfaceBounds(box, final);
   updateCut();
   volume_->renderNow();
   slice_->renderNow();

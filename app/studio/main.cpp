@@ -1,6 +1,7 @@
 // trusmesh-studio [IMAGE | SESSION.json] [--session SESSION.json] [--screenshot FILE.png]
 //                 [--benchmark-reslice N] [--benchmark-fit N] [--size WxH]
 //                 [--import-markups FILE.mrk.json] [--recovery ask|restore|discard] [--multisamples N]
+//                 [--speckle off|median|curvature|anisotropic]
 #include "app/studio/benchmark.h"
 #include "app/studio/fit_benchmark.h"
 #include "app/studio/live_fit.h"
@@ -8,21 +9,38 @@
 #include "app/studio/export_actions.h"
 #include "app/studio/recovery.h"
 #include "app/studio/render_setup.h"
+#include "app/studio/slice_coordinator.h"
+#include "app/studio/slice_view_widget.h"
+#include "io/speckle.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QSurfaceFormat>
+#include <QThread>
 #include <QTimer>
 #include <QVTKOpenGLNativeWidget.h>
 
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <string>
 
 using trusmesh::studio::MainWindow;
 
 int main(int argc, char** argv) {
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  // Qt's X11 platform plugin takes "-session ID" / "--session ID" (X session
+  // management) out of argv inside QApplication, before the parser below
+  // sees it: keep our --session's value first.
+  QString early_session;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--session" || a == "-session") && i + 1 < argc)
+      early_session = QString::fromLocal8Bit(argv[i + 1]);
+    else if (a.rfind("--session=", 0) == 0)
+      early_session = QString::fromLocal8Bit(a.substr(10).c_str());
+  }
   QApplication app(argc, argv);
   QApplication::setOrganizationName("trusmesh");
   QApplication::setApplicationName("trusmesh-studio");
@@ -58,6 +76,12 @@ int main(int argc, char** argv) {
                               "OpenGL such as Mesa llvmpipe, where it doubles the cost of a frame; VTK's default on a GPU)",
                               "N|auto", "auto");
   cli.addOption(msaa_opt);
+  QCommandLineOption speckle_opt("speckle",
+                                 "once the image is open, show the slice with this speckle reduction (as View > Speckle "
+                                 "reduction does): off, median, curvature (curvature-flow) or anisotropic "
+                                 "(anisotropic-diffusion)",
+                                 "FILTER");
+  cli.addOption(speckle_opt);
   cli.process(app);
 
   const QStringList args = cli.positionalArguments();
@@ -111,6 +135,19 @@ int main(int argc, char** argv) {
     trusmesh::studio::configure_multisampling(samples);
   }
 
+  std::optional<trusmesh::SpeckleFilter> speckle;
+  if (cli.isSet(speckle_opt)) {
+    const QString v = cli.value(speckle_opt);
+    const QString name = v == "curvature" ? "curvature-flow" : v == "anisotropic" ? "anisotropic-diffusion" : v;
+    try {
+      speckle = trusmesh::parse_speckle_filter(name.toStdString());
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "error: --speckle: expected off, median, curvature or anisotropic, got '%s'\n",
+                   v.toLocal8Bit().constData());
+      return 2;
+    }
+  }
+
   MainWindow window;
   window.setBatchMode(batch);
   {
@@ -131,11 +168,19 @@ int main(int argc, char** argv) {
       if (!window.exportActions()->importMarkups(markups) && batch) QApplication::exit(2);
     });
   }
+  if (speckle) {  // after the first load (which sets the session's own), as the menu would
+    auto done = std::make_shared<bool>(false);
+    QObject::connect(&window, &MainWindow::loaded, &window, [&window, speckle, done](bool ok) {
+      if (*done || window.isLoading() || !ok) return;
+      *done = true;
+      window.setSpeckle(*speckle);
+    });
+  }
   window.resize(w, h);
   window.show();
 
   QString image = args.isEmpty() ? QString() : args.front();
-  QString session = cli.value(session_opt);
+  QString session = cli.isSet(session_opt) ? cli.value(session_opt) : early_session;
   if (session.isEmpty() && image.endsWith(".json", Qt::CaseInsensitive)) {
     session = image;
     image.clear();
@@ -166,6 +211,10 @@ int main(int argc, char** argv) {
         if (!shot.isEmpty()) window.liveFit()->waitForFit(60000);  // the fitted surface in the picture
         if (!shot.isEmpty()) {
           for (int i = 0; i < 10; ++i) QApplication::processEvents();
+          for (int i = 0; i < 200 && window.sliceView()->speckleRefinePending(); ++i) {  // the slice refined
+            QApplication::processEvents(QEventLoop::AllEvents, 10);
+            QThread::msleep(5);
+          }
           const QImage img = window.grabWindow();
           if (img.isNull() || !img.save(shot, "PNG")) {
             std::fprintf(stderr, "error: %s: cannot write the screenshot\n", shot.toLocal8Bit().constData());

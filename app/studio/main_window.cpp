@@ -5,6 +5,7 @@
 #include "app/studio/render_setup.h"
 #include "app/studio/live_fit.h"
 #include "app/studio/proposal.h"
+#include "app/studio/snapping.h"
 #include "core/contour_list.h"
 #include "io/session_json.h"
 
@@ -30,6 +31,7 @@
 #include <QToolButton>
 #include <QtConcurrent/QtConcurrent>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -83,6 +85,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(proposals_, &ProposalController::message, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
   connect(proposals_, &ProposalController::proposalsChanged, this, [this] { updateStrokeActions(); });
 
+  // Snapping in Draw mode (G): the slice view's finished strokes go through it.
+  snap_ = new SnapController(&coord_, &model_, slice_, this);
+  connect(snap_, &SnapController::message, this, [this](const QString& m) { statusBar()->showMessage(m, 5000); });
+
   buildActions();
   buildMenus();
   buildStatusBar();
@@ -123,7 +129,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   });
   connect(slice_, &SliceViewWidget::strokeChanged, this, &MainWindow::updateStrokeActions);
   connect(slice_, &SliceViewWidget::contourCommitted, this, [this](int id) {
-    statusBar()->showMessage(tr("Contour %1 added").arg(id), 3000);
+    if (snap_->enabled() && !snap_->summary().isEmpty())
+      statusBar()->showMessage(tr("Contour %1 added. %2").arg(id).arg(snap_->summary()), 8000);
+    else
+      statusBar()->showMessage(tr("Contour %1 added").arg(id), 3000);
+  });
+  connect(&coord_, &SliceCoordinator::speckleChanged, this, [this] {
+    const QString name = QString::fromLatin1(speckle_filter_name(coord_.speckle()));
+    for (QAction* a : findChildren<QAction*>())
+      if (a->property("speckle").isValid()) a->setChecked(a->property("speckle").toString() == name);
   });
   connect(&coord_, &SliceCoordinator::planeChanged, this, &MainWindow::updatePlaneStatus);
   connect(&coord_, &SliceCoordinator::toolChanged, this, [this](StudioTool t) {
@@ -221,8 +235,29 @@ void MainWindow::buildActions() {
   makeAction("propose", tr("&Propose Contours"), QKeySequence(Qt::Key_P), [this] {
     proposals_->propose();
     updateStrokeActions();
-  })->setToolTip(tr("Propose contours (P): find the boundary near the fitted surface's cut on this slice; "
-                    "Enter accepts all, a click accepts one, Esc discards"));
+  })->setToolTip(ProposalController::actionToolTip());
+  // View > Speckle reduction: exclusive, K cycles through them.
+  auto* speckles = new QActionGroup(this);
+  speckles->setExclusive(true);
+  const std::pair<SpeckleFilter, QString> speckle_items[] = {
+      {SpeckleFilter::off, tr("&Off")},
+      {SpeckleFilter::median, tr("&Median")},
+      {SpeckleFilter::curvature_flow, tr("&Curvature Flow")},
+      {SpeckleFilter::anisotropic_diffusion, tr("&Anisotropic Diffusion")}};
+  const char* speckle_names[] = {"speckleOff", "speckleMedian", "speckleCurvatureFlow", "speckleAnisotropicDiffusion"};
+  for (int i = 0; i < 4; ++i) {
+    const SpeckleFilter f = speckle_items[i].first;
+    QAction* a = makeAction(speckle_names[i], speckle_items[i].second, QKeySequence(), [this, f] { setSpeckle(f); });
+    a->setCheckable(true);
+    a->setChecked(f == coord_.speckle());
+    a->setProperty("speckle", QString::fromLatin1(speckle_filter_name(f)));
+    speckles->addAction(a);
+  }
+  makeAction("speckleNext", tr("&Next Speckle Filter"), QKeySequence(Qt::Key_K), [this] {
+    const std::vector<SpeckleFilter> all = speckle_filters();
+    const auto it = std::find(all.begin(), all.end(), coord_.speckle());
+    setSpeckle(it == all.end() || it + 1 == all.end() ? all.front() : *(it + 1));
+  })->setToolTip(tr("Speckle reduction (K): off, median, curvature flow, anisotropic diffusion, in turn"));
   makeAction("autoWL", tr("A&uto Window/Level"), QKeySequence(Qt::CTRL | Qt::Key_J),
              [this] { coord_.setWindowLevel(slice_->autoWindowLevel()); });
   makeAction("resetWL", tr("Reset Window/&Level"), QKeySequence(), [this] { coord_.setWindowLevel(doc_.initial_window_level()); });
@@ -235,6 +270,15 @@ void MainWindow::buildActions() {
   QAction* close_it = makeAction("close", tr("Finish and &Close Contour"), QKeySequence(Qt::SHIFT | Qt::Key_Return),
                                  [this] { slice_->finishStroke(true); });
   close_it->setShortcuts({QKeySequence(Qt::SHIFT | Qt::Key_Return), QKeySequence(Qt::SHIFT | Qt::Key_Enter)});
+  QAction* snapping = makeAction("snapping", tr("Snap to &Boundary"), QKeySequence(Qt::Key_G),
+                                 [this] { snap_->setEnabled(!snap_->enabled()); });
+  snapping->setCheckable(true);
+  snapping->setChecked(snap_->enabled());
+  snapping->setToolTip(tr("Snap (G), in Draw mode: a finished stroke moves onto the boundary within ±2 mm where the "
+                          "image shows it clearly, and stays as drawn elsewhere"));
+  // The toggle's state follows the controller (triggered() flips the check first; keep them equal).
+  connect(snap_, &SnapController::enabledChanged, snapping, [snapping](bool on) { snapping->setChecked(on); });
+  connect(snapping, &QAction::triggered, this, [this, snapping] { snapping->setChecked(snap_->enabled()); });
   makeAction("dropLast", tr("&Remove Last Point"), QKeySequence(Qt::Key_Backspace), [this] { slice_->dropLastPoint(); });
   makeAction("cancel", tr("Ca&ncel Stroke"), QKeySequence(Qt::Key_Escape), [this] {
     if (!slice_->cancelStroke()) proposals_->discard();  // no stroke to cancel: drop the proposed runs
@@ -268,6 +312,13 @@ void MainWindow::buildMenus() {
   edit->addSeparator();
   edit->addAction(action("delete"));
 
+  QMenu* draw = menuBar()->addMenu(tr("&Draw"));
+  draw->setObjectName("drawMenu");
+  draw->addAction(action("draw"));
+  draw->addAction(action("snapping"));
+  draw->addSeparator();
+  for (const char* n : {"finish", "close", "dropLast", "cancel"}) draw->addAction(action(n));
+
   QMenu* view = menuBar()->addMenu(tr("&View"));
   for (const char* n : {"navigate", "draw", "windowLevel"}) view->addAction(action(n));
   view->addSeparator();
@@ -276,11 +327,18 @@ void MainWindow::buildMenus() {
   view->addAction(action("propose"));
   view->addSeparator();
   for (const char* n : {"autoWL", "resetWL"}) view->addAction(action(n));
+  QMenu* speckle = view->addMenu(tr("&Speckle Reduction"));
+  speckle->setObjectName("speckleMenu");
+  for (const char* n : {"speckleOff", "speckleMedian", "speckleCurvatureFlow", "speckleAnisotropicDiffusion"})
+    speckle->addAction(action(n));
+  speckle->addSeparator();
+  speckle->addAction(action("speckleNext"));
 
   QToolBar* tools = addToolBar(tr("Tools"));
   tools->setObjectName("toolsBar");
   tools->setMovable(false);
   for (const char* n : {"navigate", "draw", "windowLevel"}) tools->addAction(action(n));
+  tools->addAction(action("snapping"));
   tools->addSeparator();
   for (const char* n : {"axial", "sagittal", "coronal", "reset"}) tools->addAction(action(n));
   tools->addAction(action("nextPlane"));
@@ -359,6 +417,7 @@ void MainWindow::openImage(const QString& path) {
   startLoad(path, [p](const io::Progress& pr) { return load_image(p, pr); },
             [this, path](LoadedImage& r) {
               Session s;
+              applyDisplaySpeckle(std::nullopt);  // a new session: off
               model_.reset(s);
               setVolume(r.volume, std::nullopt);
               doc_.image_opened(r);
@@ -383,6 +442,7 @@ void MainWindow::openSession(const QString& path, const QString& image_override)
       doc_.set_initial_window_level(wl);
       coord_.setWindowLevel(wl);
     }
+    applyDisplaySpeckle(o.session.display);
     model_.reset(o.session);
     doc_.session_opened(o.path, image, sha);
     addRecent(sessionPath());
@@ -413,6 +473,7 @@ void MainWindow::openDefault() {
   startLoad(tr("built-in phantom"), [](const io::Progress& pr) { return make_builtin_phantom(pr); },
             [this](LoadedImage& r) {
               setVolume(r.volume, r.session ? r.session->display : std::nullopt);
+              applyDisplaySpeckle(r.session ? r.session->display : std::nullopt);
               model_.reset(r.session.value_or(Session{}));
               doc_.builtin_opened();
               updateTitle();
@@ -421,7 +482,8 @@ void MainWindow::openDefault() {
 
 bool MainWindow::saveSession(const QString& path) {
   const std::string p = QFileInfo(path).absoluteFilePath().toStdString();
-  if (const std::string error = doc_.save(model_.session(), p, coord_.windowLevel()); !error.empty()) {
+  const std::string speckle = speckle_filter_name(coord_.speckle());
+  if (const std::string error = doc_.save(model_.session(), p, coord_.windowLevel(), speckle); !error.empty()) {
     showError(QString::fromStdString(error));  // the file on disk is as it was (written atomically)
     return false;
   }
@@ -556,6 +618,29 @@ void MainWindow::selectionMoved(int id) {
   } catch (const std::exception& e) {
     statusBar()->showMessage(QString::fromUtf8(e.what()), 4000);
   }
+}
+
+void MainWindow::setSpeckle(SpeckleFilter f) {
+  if (f == coord_.speckle()) return;
+  coord_.setSpeckle(f);
+  model_.setDirty(true);  // saved with the session's display settings
+  statusBar()->showMessage(f == SpeckleFilter::off
+                               ? tr("Speckle reduction off")
+                               : tr("Speckle reduction: %1 (a quick 3x3 median while the plane moves)")
+                                     .arg(QString::fromLatin1(speckle_filter_name(f))),
+                           4000);
+}
+
+void MainWindow::applyDisplaySpeckle(const std::optional<Display>& display) {
+  SpeckleFilter f = SpeckleFilter::off;
+  if (display && display->speckle) {
+    try {
+      f = parse_speckle_filter(*display->speckle);
+    } catch (const std::exception&) {
+      f = SpeckleFilter::off;  // the reader has checked it already
+    }
+  }
+  coord_.setSpeckle(f);
 }
 
 QImage MainWindow::grabWindow() {

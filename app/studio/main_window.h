@@ -1,7 +1,8 @@
 // app/studio/main_window.h — the studio's window: the 2D slice view and the
-// 3D view side by side, the contour/display panel, menus, the toolbar of
-// modes, the status bar (world position and intensity under the cursor, the
-// current plane, load progress). It wires parts together and shows the
+// 3D view side by side, the contour/display panel, menus (View > Speckle
+// reduction, Draw > Snap to Boundary), the toolbar of modes, the status bar
+// (world position and intensity under the cursor, the current plane, load
+// progress). It wires parts together and shows the
 // Document (app/studio/model/document.h: the files open, their checksum and
 // initial window/level, what opening and saving change); the logic lives in
 // core/ (tools, geometry), the model/ library and the views.
@@ -35,6 +36,7 @@ class ExportActions;  // app/studio/export_actions.h
 class Recovery;       // app/studio/recovery.h
 class LiveFit;        // app/studio/live_fit.h
 class ProposalController;  // app/studio/proposal.h
+class SnapController;      // app/studio/snapping.h
 }  // namespace trusmesh::studio
 
 namespace trusmesh::studio {
@@ -76,6 +78,12 @@ class MainWindow : public QMainWindow {
   LiveFit* liveFit() { return live_fit_; }
   /// Propose contours (P): the detector's runs on the current slice, pending until Enter / a click / Esc.
   ProposalController* proposals() { return proposals_; }
+  /// Snapping in Draw mode (G): finished strokes move onto the detected boundary where it is clear.
+  SnapController* snapping() { return snap_; }
+  /// View > Speckle reduction (K cycles): shows the slice with `f` and marks
+  /// the session modified (saved in its display settings; not an undo step,
+  /// as window/level is not).
+  void setSpeckle(SpeckleFilter f);
   /// The final fitted surface of the session as it is now (world LPS mm,
   /// closed, outward; equal to `trusmesh fit` on the saved session), or
   /// nullopt while a fit is in flight, with fewer than 2 contours, or after a
@@ -119,6 +127,7 @@ class MainWindow : public QMainWindow {
   void snap(Orientation o);
   void resetView();
   void selectionMoved(int id);
+  void applyDisplaySpeckle(const std::optional<Display>& display);  // a session's (absent: off), not a change
   QAction* makeAction(const QString& name, const QString& text, const QKeySequence& key, std::function<void()> fn);
 
   SliceCoordinator coord_;
@@ -144,6 +153,7 @@ class MainWindow : public QMainWindow {
   Recovery* recovery_ = nullptr;
   LiveFit* live_fit_ = nullptr;
   ProposalController* proposals_ = nullptr;
+  SnapController* snap_ = nullptr;
 };
 
 }  // namespace trusmesh::studio

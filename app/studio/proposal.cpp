@@ -6,14 +6,15 @@
 #include "app/studio/session_model.h"
 #include "app/studio/slice_coordinator.h"
 #include "app/studio/slice_view_widget.h"
-#include "io/phantom_metadata_json.h"
-#include "io/speckle.h"
+#include "app/studio/detector_slice.h"
+#include "core/assist.h"
 
 #include <QCoreApplication>
 #include <QElapsedTimer>
 #include <QMouseEvent>
 #include <QStringList>
 #include <QThread>
+#include <QTimer>
 #include <QtConcurrent/QtConcurrent>
 
 #include <vtkActor.h>
@@ -44,8 +45,8 @@ constexpr double kProposalZ = 0.6;   // in front of the contours (0.5) and a con
 constexpr double kDashMm = 2.5;      // dashes and gaps along a run, plane mm
 constexpr double kGapMm = 1.5;
 constexpr double kPixelMm = 0.3;     // the detector's slice sampling (docs/assist.md)
-constexpr double kClickPx = 8.0;
-constexpr double kLabelOffsetMm = 1.5;  // a run's length label, outside it     // a click this close to a run accepts it (device px)
+constexpr double kClickPx = 8.0;      // a click this close to a run accepts it (device px)
+constexpr double kLabelOffsetMm = 1.5;  // a run's length label, outside it
 
 struct DashPoint {
   Eigen::Vector2d p;
@@ -231,7 +232,8 @@ class ProposalOverlay {
 
 ProposalController::ProposalController(SliceCoordinator* coordinator, SessionModel* model, LiveFit* live_fit,
                                        SliceViewWidget* slice, QObject* parent)
-    : QObject(parent), coord_(coordinator), model_(model), live_fit_(live_fit), slice_(slice) {
+    : QObject(parent), coord_(coordinator), model_(model), live_fit_(live_fit), slice_(slice),
+      options_(assist_detector_options()) {  // as `trusmesh assist`: no inward bias (docs/assist.md)
   overlay_ = new ProposalOverlay(slice_->renderer());
   watcher_ = new QFutureWatcher<ProposalResult>(this);
   connect(watcher_, &QFutureWatcher<ProposalResult>::finished, this, &ProposalController::finished);
@@ -245,6 +247,12 @@ ProposalController::ProposalController(SliceCoordinator* coordinator, SessionMod
   connect(coord_, &SliceCoordinator::volumeChanged, this, [this] { clear(false); });
   connect(model_, &SessionModel::sessionReplaced, this, [this] { clear(false); });
   slice_->installEventFilter(this);
+}
+
+QString ProposalController::actionToolTip() {
+  return tr("Propose contours (P): find the boundary on this slice near the ellipse through 2–3 points you clicked on "
+            "it (Draw mode, D; no surface needed), or else near the fitted surface's cut; Enter accepts all, a click "
+            "accepts one (Navigate mode), Esc discards");
 }
 
 ProposalController::~ProposalController() {
@@ -262,39 +270,62 @@ bool ProposalController::propose() {
     emit message(tr("Propose contours: already searching this slice"));
     return false;
   }
-  // The prior: the surface on screen (the final fit, or its preview while the final is on its way).
-  std::shared_ptr<const FitOutcome> surface = live_fit_->fittedOutcome();
-  if (!surface || !surface->slicer) surface = live_fit_->shown();
-  if (!surface || !surface->ok() || !surface->slicer) {
-    emit message(model_->session().contours.size() < 2
-                     ? tr("Propose contours: there is no fitted surface yet to search along — draw partial contours on at "
-                          "least 2 planes first")
-                     : tr("Propose contours: there is no fitted surface yet to search along (the fit is running or "
-                          "failed: see the Fit panel)"));
-    return false;
-  }
+  const QString click_hint = tr("click 2–3 points on the boundary (Draw mode, D), then P");
   const SlicePlane plane = coord_->plane();
+  // The prior. Points clicked on the boundary (the stroke in progress, plane
+  // mm of this plane) win over a surface: the user is pointing.
+  const DrawingTool& stroke = slice_->drawingTool();
   std::vector<Eigen::Vector2d> prior;
-  try {
-    prior = surface_prior(*surface->slicer, plane);
-  } catch (const std::exception&) {
-    prior.clear();
-  }
-  if (prior.size() < 3) {
-    emit message(tr("Propose contours: this slice does not cut the fitted surface — move it across the gland"));
+  Prior from = Prior::Surface;
+  if (stroke.pressed() && stroke.active()) {
+    emit message(tr("Propose contours: release the mouse button first, then P"));
     return false;
   }
-  std::optional<BeamModel> beam;
-  const Session& session = model_->session();
-  if (session.extra.count("phantom")) {
+  if (stroke.points().size() == 1) {
+    emit message(tr("Propose contours: 1 point clicked — click 1–2 more on the boundary, then P"));
+    return false;
+  }
+  if (stroke.points().size() >= 2) {
     try {
-      const PhantomMetadata md = io::phantom_metadata_of(session, "session");
-      if (md.probe_axis.norm() > 0) beam = BeamModel{md.probe_origin, md.probe_axis.normalized()};
+      prior = clicks_prior(stroke.points());
+    } catch (const std::exception& e) {
+      emit message(tr("Propose contours: no ellipse through the clicked points (%1) — %2")
+                       .arg(QString::fromStdString(e.what()).remove(QStringLiteral("ellipse prior: ")))
+                       .arg(click_hint));
+      return false;
+    }
+    from = Prior::Clicks;
+  } else {
+    // The surface on screen (the final fit, or its preview while the final is on its way).
+    std::shared_ptr<const FitOutcome> surface = live_fit_->fittedOutcome();
+    if (!surface || !surface->slicer) surface = live_fit_->shown();
+    if (!surface || !surface->ok() || !surface->slicer) {
+      emit message(model_->session().contours.size() < 2
+                       ? tr("Propose contours: there is no fitted surface yet to search along — %1 (or draw partial "
+                            "contours on at least 2 planes for a surface)")
+                             .arg(click_hint)
+                       : tr("Propose contours: there is no fitted surface yet to search along (the fit is running or "
+                            "failed: see the Fit panel) — or %1")
+                             .arg(click_hint));
+      return false;
+    }
+    try {
+      prior = surface_prior(*surface->slicer, plane);
     } catch (const std::exception&) {
-      beam.reset();  // unreadable metadata: propose without the beam
+      prior.clear();
+    }
+    if (prior.size() < 3) {
+      emit message(tr("Propose contours: this slice does not cut the fitted surface — move it across the gland, or %1")
+                       .arg(click_hint));
+      return false;
     }
   }
+  const int clicks = static_cast<int>(stroke.points().size());
+  if (from == Prior::Clicks) slice_->cancelStroke();  // consumed: the clicks made the prior, they are no contour
+  const std::optional<BeamModel> beam = session_beam(model_->session());  // none: propose without the beam
   clear(false);  // what was pending on this plane is replaced
+  last_prior_ = from;
+  last_prior_curve_ = prior;
   used_beam_ = beam.has_value();
   in_flight_plane_ = plane;
   busy_ = true;
@@ -306,8 +337,7 @@ bool ProposalController::propose() {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       const SliceGrid grid = grid_around(prior, options.band_mm + options.window_mm + 1.0, kPixelMm);
-      SliceImage image = sample_slice(*volume, plane, grid);  // raw: unfiltered, for the drop-out test
-      reduce_speckle(SpeckleFilter::median, image.pixels, grid.width, grid.height, grid.spacing);
+      const SliceImage image = detector_slice(*volume, plane, grid);
       r.runs = detect_boundary(image, prior, options, beam ? &*beam : nullptr).runs;
     } catch (const std::exception& e) {
       r.error = e.what();
@@ -316,7 +346,9 @@ bool ProposalController::propose() {
     r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }));
-  emit message(tr("Proposing contours on this slice ..."));
+  emit message(from == Prior::Clicks
+                   ? tr("Proposing contours about the ellipse through the %n clicked point(s) ...", "", clicks)
+                   : tr("Proposing contours about the fitted surface's cut on this slice ..."));
   return true;
 }
 
@@ -333,9 +365,15 @@ void ProposalController::finished() {
   plane_ = in_flight_plane_;
   runs_ = r.runs;
   if (runs_.empty()) {
-    emit message(tr("No confident boundary on this slice (runs of >= %1 mm at confidence >= %2)")
-                     .arg(options_.min_run_mm)
-                     .arg(options_.min_confidence));
+    emit message(last_prior_ == Prior::Clicks
+                     ? tr("No confident boundary within %1 mm of the ellipse through the clicks (runs of >= %2 mm at "
+                          "confidence >= %3): click 2–3 points on a clearly visible stretch of the boundary, then P")
+                           .arg(options_.band_mm)
+                           .arg(options_.min_run_mm)
+                           .arg(options_.min_confidence)
+                     : tr("No confident boundary on this slice (runs of >= %1 mm at confidence >= %2)")
+                           .arg(options_.min_run_mm)
+                           .arg(options_.min_confidence));
     emit proposalsChanged();
     return;
   }

@@ -1,6 +1,9 @@
 // app/studio/proposal.h — "Propose contours" (key P, issue 12 item 3): on the
 // current slice, the boundary detector (core/boundary_detector.h) searches
-// about the fitted surface's cut (the prior, surface_prior) on the sampled,
+// about a prior curve: the points of the stroke in progress when the user
+// has clicked some on the boundary in Draw mode (the ellipse through them,
+// clicks_prior; the stroke is consumed, not committed), otherwise the fitted
+// surface's cut (surface_prior). It works on the sampled,
 // median speckle-reduced slice (io/speckle.h), with the probe's beam from the
 // session's phantom metadata when it has one, off the GUI thread
 // (QtConcurrent). The confident runs it finds wait, drawn in the 2D view as
@@ -60,10 +63,30 @@ class ProposalController : public QObject {
                      QObject* parent = nullptr);
   ~ProposalController() override;  ///< waits for a proposal in flight
 
-  /// Key P: starts a proposal on the current plane; false (and a message
-  /// saying what is missing) without an image, without a fitted surface,
-  /// where the slice misses the surface, or while one is running.
+  /// Where the prior of a proposal comes from.
+  enum class Prior {
+    Clicks,   ///< the ellipse through the points clicked on the boundary (the stroke in progress)
+    Surface,  ///< the fitted surface's cut through the slice
+  };
+
+  /// Key P: starts a proposal on the current plane. The prior: with a
+  /// stroke of >= 2 points in progress (Draw mode: points clicked on the
+  /// boundary), the ellipse through them (clicks_prior), whether or not a
+  /// surface exists (the user is pointing); the stroke is then consumed (not
+  /// committed as a contour). Otherwise the fitted surface's cut. False (and
+  /// a message saying what is missing, e.g. "click 2–3 points on the
+  /// boundary, then P") without an image, with a single clicked point, with
+  /// neither clicks nor a surface, where the slice misses the surface, with
+  /// clicks no ellipse passes through (the stroke is then kept), or while a
+  /// proposal is running.
   bool propose();
+  /// The tooltip of the window's Propose action (objectName "propose", key
+  /// P): what P searches along. The controller sets it on that action once
+  /// the window's actions exist (the first turn of the event loop).
+  static QString actionToolTip();
+  /// The prior of the last proposal started, and the curve (plane mm).
+  Prior lastPrior() const { return last_prior_; }
+  const std::vector<Eigen::Vector2d>& lastPriorCurve() const { return last_prior_curve_; }
   /// Whether a proposal is running in the worker.
   bool busy() const { return busy_; }
   /// Whether runs are waiting for Enter / a click / Esc.
@@ -121,6 +144,8 @@ class ProposalController : public QObject {
   bool busy_ = false;
   bool used_beam_ = false;
   double last_ms_ = 0;
+  Prior last_prior_ = Prior::Surface;
+  std::vector<Eigen::Vector2d> last_prior_curve_;  // plane mm
   SlicePlane plane_;             // the plane proposed on
   SlicePlane in_flight_plane_;   // ... and of the one running
   std::vector<ProposedRun> runs_;

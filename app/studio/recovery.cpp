@@ -2,6 +2,7 @@
 
 #include "app/studio/model/document.h"
 #include "app/studio/main_window.h"
+#include "core/speckle_filter.h"
 #include "io/atomic_file.h"
 #include "io/session_json.h"
 
@@ -135,7 +136,8 @@ void Recovery::sync() {
   try {
     QDir().mkpath(folder_);
     Session s = session_for_saving(model->session(), file.toStdString(), window_->imagePath().toStdString(),
-                                   window_->imageSha256().toStdString(), window_->coordinator()->windowLevel());
+                                   window_->imageSha256().toStdString(), window_->coordinator()->windowLevel(),
+                                   std::string(speckle_filter_name(window_->coordinator()->speckle())));
     QJsonObject meta;
     meta["key"] = recovery_key(window_->sessionPath(), window_->imagePath());
     meta["session"] = window_->sessionPath();
@@ -213,7 +215,10 @@ void Recovery::restore(const QString& path, Session s) {
   SessionModel* model = window_->sessionModel();
   s.image = model->session().image;  // the document's own reference (the copy's is relative to its folder)
   s.extra = model->session().extra;
-  if (s.display) window_->coordinator()->setWindowLevel(WindowLevel{s.display->window, s.display->level});
+  if (s.display) {
+    window_->coordinator()->setWindowLevel(WindowLevel{s.display->window, s.display->level});
+    if (s.display->speckle) window_->coordinator()->setSpeckle(parse_speckle_filter(*s.display->speckle));  // checked on reading
+  }
   s.display = model->session().display;
   const int n = static_cast<int>(s.contours.size());
   written_ = path;  // ours now: rewritten at the next change, removed at a save or a normal end

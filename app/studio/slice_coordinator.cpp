@@ -21,6 +21,12 @@ void SliceCoordinator::setWindowLevel(const WindowLevel& wl) {
   emit windowLevelChanged();
 }
 
+void SliceCoordinator::setSpeckle(SpeckleFilter f) {
+  if (f == speckle_) return;
+  speckle_ = f;
+  emit speckleChanged();
+}
+
 void SliceCoordinator::setInteracting(bool on) {
   if (on == interacting_) return;
   interacting_ = on;

@@ -1,5 +1,5 @@
-// app/studio/slice_coordinator.h — the one plane, window/level and volume
-// state that the 2D and 3D views share. Views observe it and never call each
+// app/studio/slice_coordinator.h — the one plane, window/level, speckle
+// filter and volume state that the 2D and 3D views share. Views observe it and never call each
 // other (ITK-SNAP's SliceWindowCoordinator); tools change it through setters.
 #pragma once
 
@@ -7,6 +7,7 @@
 #include "core/slice_plane.h"
 #include "core/volume.h"
 #include "core/window_level.h"
+#include "io/speckle.h"
 
 #include <QObject>
 
@@ -35,6 +36,11 @@ class SliceCoordinator : public QObject {
   double intensityRange() const { return range_.second - range_.first > 0 ? range_.second - range_.first : 255.0; }
   std::pair<float, float> intensityLimits() const { return range_; }
 
+  /// The speckle reduction of the 2D slice on screen (View > Speckle
+  /// reduction, io/speckle.h; saved in the session's display settings).
+  SpeckleFilter speckle() const { return speckle_; }
+  void setSpeckle(SpeckleFilter f);
+
   /// True while the user drags (the 3D view then throttles its renders).
   bool interacting() const { return interacting_; }
   void setInteracting(bool on);
@@ -46,6 +52,7 @@ class SliceCoordinator : public QObject {
   void volumeChanged();
   void planeChanged();
   void windowLevelChanged();
+  void speckleChanged();
   void interactionChanged(bool interacting);
   void toolChanged(trusmesh::StudioTool tool);
 
@@ -54,6 +61,7 @@ class SliceCoordinator : public QObject {
   std::pair<float, float> range_{0.0f, 255.0f};
   SlicePlane plane_;
   WindowLevel wl_;
+  SpeckleFilter speckle_ = SpeckleFilter::off;
   bool interacting_ = false;
   Tool tool_ = Tool::Navigate;
 };

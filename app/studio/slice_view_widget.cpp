@@ -24,6 +24,7 @@
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -123,7 +124,18 @@ SliceViewWidget::SliceViewWidget(SliceCoordinator* coordinator, SessionModel* mo
   corner_->PickableOff();
   renderer_->AddViewProp(corner_);
 
-  connect(coord_, &SliceCoordinator::planeChanged, this, [this] { request(kReslice | kOverlay); });
+  refine_timer_ = new QTimer(this);
+  refine_timer_->setSingleShot(true);
+  refine_timer_->setInterval(kSpeckleRefineMs);
+  connect(refine_timer_, &QTimer::timeout, this, [this] {
+    moving_ = false;
+    if (shown_quality_ == SpeckleQuality::cheap) request(kFilter);
+  });
+  connect(coord_, &SliceCoordinator::planeChanged, this, [this] {
+    noteMotion();
+    request(kReslice | kOverlay);
+  });
+  connect(coord_, &SliceCoordinator::speckleChanged, this, [this] { request(kFilter | kOverlay); });
   connect(coord_, &SliceCoordinator::windowLevelChanged, this, [this] { request(kGrey | kOverlay); });
   connect(coord_, &SliceCoordinator::volumeChanged, this, [this] {
     reslicer_.set_volume(coord_->volume());
@@ -250,10 +262,12 @@ void SliceViewWidget::onMove(QMouseEvent* e) {
       case StudioTool::Navigate: {
         SlicePlane plane = coord_->plane();
         const NavigationGesture g = nav_.drag(s, plane, view_);
-        if (g == NavigationGesture::Zoom || g == NavigationGesture::Pan)
+        if (g == NavigationGesture::Zoom || g == NavigationGesture::Pan) {
+          noteMotion();
           request(kReslice | kOverlay);
-        else if (g != NavigationGesture::None)
+        } else if (g != NavigationGesture::None) {
           coord_->setPlane(plane);
+        }
         break;
       }
     }
@@ -310,7 +324,9 @@ void SliceViewWidget::reportCursor(const Eigen::Vector2d& s) {
 // ---- drawing actions --------------------------------------------------------
 
 void SliceViewWidget::commit(const Stroke& s) {
-  const int id = model_->addContour(stroke_to_contour(s, coord_->plane(), 0));
+  Contour c = contour_maker_ ? contour_maker_(s, coord_->plane()) : stroke_to_contour(s, coord_->plane(), 0);
+  c.id = 0;  // the model assigns the next free id
+  const int id = model_->addContour(std::move(c));
   emit contourCommitted(id);
 }
 
@@ -341,7 +357,7 @@ bool SliceViewWidget::cancelStroke() {
 }
 
 WindowLevel SliceViewWidget::autoWindowLevel() const {
-  const float* v = reslicer_.values();
+  const float* v = shownValues();  // of the picture on screen, speckle reduction included
   if (!v) return coord_->windowLevel();
   const std::vector<float> samples(v, v + static_cast<std::size_t>(shown_grid_.width) * shown_grid_.height);
   return window_level_from_percentiles(samples, 0.01, 0.99, coord_->windowLevel());
@@ -360,9 +376,10 @@ void SliceViewWidget::renderNow() {
     dirty_ |= kReslice | kOverlay;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const bool timed = dirty_ & (kReslice | kGrey);
+  const bool timed = dirty_ & (kReslice | kGrey | kFilter);
   if (dirty_ & kReslice) updateSlice();
-  if (dirty_ & (kReslice | kGrey)) updateGrey();
+  if (dirty_ & (kReslice | kFilter)) updateFilter();
+  if (dirty_ & (kReslice | kGrey | kFilter)) updateGrey();
   if (timed) last_update_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   updateOverlays();
   updateCamera();
@@ -377,8 +394,51 @@ void SliceViewWidget::updateSlice() {
   reslicer_.reslice(coord_->plane(), shown_grid_);
 }
 
+void SliceViewWidget::noteMotion() {
+  // A drag, or plane changes in quick succession (the wheel, key repeats):
+  // the plane is moving, so filter cheaply until it rests for kSpeckleRefineMs.
+  moving_ = coord_->interacting() || (last_motion_.isValid() && last_motion_.elapsed() < kSpeckleRefineMs);
+  last_motion_.restart();
+}
+
+const float* SliceViewWidget::shownValues() const {
+  if (shown_speckle_ == SpeckleFilter::off || filtered_.empty()) return reslicer_.values();
+  return filtered_.data();
+}
+
+bool SliceViewWidget::speckleRefinePending() const {
+  return (shown_quality_ == SpeckleQuality::cheap && shown_speckle_ != SpeckleFilter::off) ||
+         (dirty_ & (kReslice | kFilter)) != 0;
+}
+
+void SliceViewWidget::updateFilter() {
+  const float* raw = reslicer_.values();
+  const SpeckleFilter f = coord_->speckle();
+  shown_speckle_ = f;
+  shown_quality_ = SpeckleQuality::full;
+  last_speckle_ms_ = 0;
+  if (!raw || f == SpeckleFilter::off) {
+    filtered_.clear();
+    return;
+  }
+  const SliceGrid& g = shown_grid_;
+  const std::size_t n = static_cast<std::size_t>(g.width) * g.height;
+  filtered_.resize(n);
+  const SpeckleQuality q = moving_ ? SpeckleQuality::cheap : SpeckleQuality::full;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    reduce_speckle(f, raw, filtered_.data(), g.width, g.height, g.spacing, q);
+  } catch (const std::exception& e) {  // a degenerate grid: show the samples as they are
+    std::fprintf(stderr, "warning: speckle reduction: %s\n", e.what());
+    std::copy(raw, raw + n, filtered_.begin());
+  }
+  last_speckle_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  shown_quality_ = q;
+  if (q == SpeckleQuality::cheap) refine_timer_->start();  // restarts: refine once the motion stops
+}
+
 void SliceViewWidget::updateGrey() {
-  const float* v = reslicer_.values();
+  const float* v = shownValues();
   if (!v) {
     image_actor_->SetVisibility(false);
     return;
@@ -469,7 +529,11 @@ void SliceViewWidget::updateLabels() {
   }
   const WindowLevel& wl = coord_->windowLevel();
   char buf[128];
-  std::snprintf(buf, sizeof buf, "W %.4g  L %.4g", wl.window, wl.level);
+  if (shown_speckle_ == SpeckleFilter::off)
+    std::snprintf(buf, sizeof buf, "W %.4g  L %.4g", wl.window, wl.level);
+  else
+    std::snprintf(buf, sizeof buf, "W %.4g  L %.4g\nspeckle: %s%s", wl.window, wl.level, speckle_filter_name(shown_speckle_),
+                  shown_quality_ == SpeckleQuality::cheap ? " (moving: cheap)" : "");
   corner_->SetText(0, have ? buf : "");
   std::snprintf(buf, sizeof buf, "%.3g mm/px", view_.mm_per_px);
   corner_->SetText(1, have ? buf : "");

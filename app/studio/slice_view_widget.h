@@ -4,6 +4,18 @@
 // on the plane, faint marks where other contours cross it, the stroke being
 // drawn, the plane origin's crosshair and orientation letters.
 //
+// Speckle reduction (View > Speckle reduction, the coordinator's speckle()):
+// the resliced samples go through io/speckle.h's reduce_speckle before the
+// grey mapping. While the plane moves (a drag, the wheel, pans and zooms,
+// plane changes less than kSpeckleRefineMs apart) it uses the cheap variant
+// (SpeckleQuality::cheap, a 3x3 median at twice the working pixel) and a
+// single-shot timer refines to the chosen filter kSpeckleRefineMs after the
+// last move, so reslicing stays interactive.
+//
+// A finished stroke becomes a contour through the contour maker
+// (setContourMaker; the default is stroke_to_contour): snapping
+// (app/studio/snapping.h) moves it onto the boundary there.
+//
 // The event handler is thin: it turns a Qt mouse event into screen (device
 // px) and plane (mm) coordinates once, asks core's tool_for_button() which
 // tool takes it, and calls that Qt-free tool's push / drag / release
@@ -17,6 +29,7 @@
 #include "core/navigation_tool.h"
 #include "core/slice_view.h"
 #include "core/window_level.h"
+#include "io/speckle.h"
 
 #include <QElapsedTimer>
 #include <QVTKOpenGLNativeWidget.h>
@@ -24,6 +37,7 @@
 #include <vtkSmartPointer.h>
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -34,6 +48,7 @@ class vtkPolyData;
 class vtkRenderer;
 class vtkTextActor;
 class vtkCornerAnnotation;
+class QTimer;
 
 namespace trusmesh::studio {
 
@@ -72,9 +87,29 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
   int renderCount() const { return render_count_; }
   /// The 2D renderer: plane coordinates (mm), image at z = 0, overlays at z = 0.5.
   vtkRenderer* renderer() const { return renderer_.Get(); }
-  /// The samples currently shown (grid pixels, NaN outside) and their grid.
+  /// The volume's samples on the slice shown (grid pixels, NaN outside),
+  /// before speckle reduction, and their grid.
   const float* sliceValues() const { return reslicer_.values(); }
   SliceGrid sliceGrid() const { return shown_grid_; }
+  /// The values behind the grey picture: sliceValues() speckle-reduced as
+  /// the coordinator's speckle() says (the same pointer when off).
+  const float* shownValues() const;
+  /// How the slice on screen was filtered: the chosen filter (off: none) and
+  /// whether at full quality or the cheap one used while the plane moves.
+  SpeckleFilter shownSpeckle() const { return shown_speckle_; }
+  SpeckleQuality shownSpeckleQuality() const { return shown_quality_; }
+  /// Whether a refine to full quality is due (the cheap filter is on screen).
+  bool speckleRefinePending() const;
+  /// Time of the last speckle reduction, ms (0 when off).
+  double lastSpeckleMs() const { return last_speckle_ms_; }
+  /// How long after the last move the slice is refined to the chosen filter, ms.
+  static constexpr int kSpeckleRefineMs = 200;
+
+  /// What a finished stroke becomes (plane: the coordinator's, on which it
+  /// was drawn); the contour's id is assigned by the model. Empty: the
+  /// default, stroke_to_contour.
+  using ContourMaker = std::function<Contour(const Stroke& stroke, const SlicePlane& plane)>;
+  void setContourMaker(ContourMaker maker) { contour_maker_ = std::move(maker); }
   /// Time of the last reslice + grey mapping, ms.
   double lastUpdateMs() const { return last_update_ms_; }
   /// Window/level from the 1st–99th percentiles of the slice on screen (Ctrl+J).
@@ -94,7 +129,7 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
   void resizeEvent(QResizeEvent* e) override;
 
  private:
-  enum Dirty : unsigned { kReslice = 1, kGrey = 2, kOverlay = 4 };
+  enum Dirty : unsigned { kReslice = 1, kGrey = 2, kOverlay = 4, kFilter = 8 };
   void request(unsigned what);
   void renderWhenDue();  // a scheduled render: now, or when the hold ends
   int holdLeft() const;
@@ -105,7 +140,9 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
   void onWheel(QWheelEvent* e);
   void reportCursor(const Eigen::Vector2d& screen);
   void commit(const Stroke& s);
+  void noteMotion();  // the plane or the camera moved: cheap filtering while it goes on
   void updateSlice();
+  void updateFilter();
   void updateGrey();
   void updateOverlays();
   void updateCamera();
@@ -129,6 +166,15 @@ class SliceViewWidget : public QVTKOpenGLNativeWidget {
   bool fit_pending_ = true;
   double last_update_ms_ = 0;
   std::optional<Eigen::Vector2d> last_cursor_;
+  ContourMaker contour_maker_;
+  // Speckle reduction of the shown slice.
+  std::vector<float> filtered_;          // the reduced samples (unused when off)
+  SpeckleFilter shown_speckle_ = SpeckleFilter::off;
+  SpeckleQuality shown_quality_ = SpeckleQuality::full;
+  bool moving_ = false;                  // the next filtering is cheap
+  QElapsedTimer last_motion_;
+  QTimer* refine_timer_ = nullptr;
+  double last_speckle_ms_ = 0;
 
   vtkNew<vtkRenderer> renderer_;
   vtkNew<vtkImageData> grey_;

@@ -1,3 +1,5 @@
+// app/studio/volume_view_widget.cpp — the 3D view (see volume_view_widget.h):
+// its actors, the throttled rendering and the camera's framing.
 #include "app/studio/volume_view_widget.h"
 
 #include "app/studio/colors.h"
@@ -139,7 +141,17 @@ VolumeViewWidget::VolumeViewWidget(SliceCoordinator* coordinator, SessionModel* 
   connect(coord_, &SliceCoordinator::volumeChanged, this, [this] {
     reslicer_.set_volume(coord_->volume());
     camera_pending_ = true;
+    auto_frame_ = AutoFrame::Contours;  // frame the content once it is there
     request(kVolume | kSlice | kColor | kContours);
+  });
+  connect(model_, &SessionModel::sessionReplaced, this, [this] {
+    // A new session: its content is framed when it appears, whatever the
+    // user did to the camera before.
+    auto_frame_ = AutoFrame::Contours;
+    surface_box_.reset();
+    surface_final_ = false;
+    placed_ = pose();
+    request(kContours);
   });
   connect(coord_, &SliceCoordinator::planeChanged, this, [this] { request(kSlice | kColor | kContours); });
   connect(coord_, &SliceCoordinator::windowLevelChanged, this, [this] { request(kColor); });
@@ -195,8 +207,78 @@ int VolumeViewWidget::holdLeft() const {
 }
 
 void VolumeViewWidget::resetCamera() {
+  // R with content on show: the user wants the whole volume, from now on.
+  // While a new volume waits for its first framing (camera_pending_ from
+  // volumeChanged: a load calls this too) the content is still framed.
+  if (!camera_pending_ && !contentBounds().isEmpty()) auto_frame_ = AutoFrame::Off;
   camera_pending_ = true;
   request(0);
+}
+
+void VolumeViewWidget::setSurfaceBounds(const std::optional<Eigen::AlignedBox3d>& bounds, bool final) {
+  surface_box_ = bounds && !bounds->isEmpty() ? bounds : std::nullopt;
+  surface_final_ = surface_box_ && final;
+  request(0);
+}
+
+Eigen::AlignedBox3d VolumeViewWidget::contentBounds() const {
+  Eigen::AlignedBox3d box;  // empty
+  for (const Contour& c : model_->session().contours)
+    if (model_->isVisible(c.id))
+      for (const Eigen::Vector3d& p : c.points)
+        if (p.allFinite()) box.extend(p);
+  if (surface_box_) box.extend(*surface_box_);
+  return box;
+}
+
+VolumeViewWidget::Pose VolumeViewWidget::pose() const {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  Pose p{};
+  cam->GetPosition(&p[0]);
+  cam->GetFocalPoint(&p[3]);
+  cam->GetViewUp(&p[6]);
+  p[9] = cam->GetViewAngle();
+  p[10] = cam->GetParallelScale();
+  return p;
+}
+
+void VolumeViewWidget::frameBox(const Eigen::AlignedBox3d& box) {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  Eigen::Vector3d pos, focal, up;
+  cam->GetPosition(pos.data());
+  cam->GetFocalPoint(focal.data());
+  cam->GetViewUp(up.data());
+  Eigen::Vector3d dir = focal - pos;  // the direction of view, kept
+  if (!(dir.norm() > 1e-9)) return;
+  dir.normalize();
+  up -= up.dot(dir) * dir;
+  if (!(up.norm() > 1e-9)) return;
+  up.normalize();
+  const Eigen::Vector3d right = dir.cross(up);
+  // The viewport's aspect (width / height) in device pixels.
+  const int* size = renderWindow()->GetSize();
+  double vp[4];
+  renderer_->GetViewport(vp);
+  const double w = size[0] * (vp[2] - vp[0]), h = size[1] * (vp[3] - vp[1]);
+  const double aspect = w > 0 && h > 0 ? w / h : 1.0;
+  const double tan_v = std::tan(0.5 * cam->GetViewAngle() * 3.14159265358979323846 / 180.0), tan_h = tan_v * aspect;
+  // The nearest camera distance along the view at which every corner of the
+  // box lies within the frustum, shrunk by the margin.
+  const Eigen::Vector3d c = box.center();
+  double d = 0, scale = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d q = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)) - c;
+    const double x = std::abs(q.dot(right)), y = std::abs(q.dot(up)), towards = -q.dot(dir);
+    d = std::max({d, towards + kFrameMargin * y / tan_v, towards + kFrameMargin * x / tan_h});
+    scale = std::max({scale, kFrameMargin * y, kFrameMargin * x / aspect});
+  }
+  d = std::max(d, 1.0);
+  cam->SetFocalPoint(c.x(), c.y(), c.z());
+  const Eigen::Vector3d p = c - d * dir;
+  cam->SetPosition(p.x(), p.y(), p.z());
+  cam->SetViewUp(up.x(), up.y(), up.z());
+  if (cam->GetParallelProjection()) cam->SetParallelScale(std::max(scale, 1.0));
+  ++content_framings_;
 }
 
 void VolumeViewWidget::renderNow() {
@@ -223,10 +305,23 @@ void VolumeViewWidget::renderNow() {
     cam->SetPosition(c.x() + 0.35 * radius * 3.2, c.y() - radius * 3.2, c.z() + 0.3 * radius * 3.2);  // anterior, a little left and above
     cam->SetViewUp(0, 0, 1);
     renderer_->ResetCamera();
-    renderer_->ResetCameraClippingRange();
-  } else {
-    renderer_->ResetCameraClippingRange();
+    placed_ = pose();
+  } else if (auto_frame_ != AutoFrame::Off && placed_ && pose() != *placed_) {
+    auto_frame_ = AutoFrame::Off;  // the user moved the camera: leave it
   }
+  // Once: the content when it first appears, then with the first final surface.
+  if (auto_frame_ != AutoFrame::Off && coord_->volume()) {
+    const bool surface = surface_box_ && surface_final_;
+    if (auto_frame_ == AutoFrame::Contours || surface) {
+      const Eigen::AlignedBox3d box = contentBounds();
+      if (!box.isEmpty()) {
+        frameBox(box);
+        placed_ = pose();
+        auto_frame_ = surface ? AutoFrame::Off : AutoFrame::Surface;
+      }
+    }
+  }
+  renderer_->ResetCameraClippingRange();
   renderWindow()->Render();
   since_render_.start();
 }

@@ -49,7 +49,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::broken("the image reference changed");
   if (s.display.has_value() != back.display.has_value() ||
       (s.display && (!fuzz::same(s.display->window, back.display->window) ||
-                     !fuzz::same(s.display->level, back.display->level) || s.display->extra != back.display->extra)))
+                     !fuzz::same(s.display->level, back.display->level) || s.display->speckle != back.display->speckle ||
+                     s.display->extra != back.display->extra)))
     fuzz::broken("the display settings changed");
   if (io::serialize_session(back) != once) fuzz::broken("the written text is not a fixed point");
   return 0;

@@ -46,7 +46,8 @@ std::string stored_image_path(const std::string& session_path, const std::string
 }
 
 Session session_for_saving(const Session& session, const std::string& session_path, const std::string& image_path,
-                           const std::string& image_sha256, const WindowLevel& wl) {
+                           const std::string& image_sha256, const WindowLevel& wl,
+                           const std::optional<std::string>& speckle) {
   Session s = session;
   if (image_path.empty()) {
     s.image.reset();  // the built-in phantom: no file to name
@@ -59,6 +60,7 @@ Session session_for_saving(const Session& session, const std::string& session_pa
   Display d = s.display.value_or(Display{});
   d.window = wl.window;
   d.level = wl.level;
+  if (speckle && (*speckle != "off" || d.speckle)) d.speckle = *speckle;
   s.display = d;
   return s;
 }
@@ -158,10 +160,11 @@ void Document::builtin_opened() {
   session_path_.clear();
 }
 
-std::string Document::save(const Session& session, const std::string& path, const WindowLevel& wl) {
+std::string Document::save(const Session& session, const std::string& path, const WindowLevel& wl,
+                           const std::optional<std::string>& speckle) {
   const std::string p = absolute_path(path);
   try {
-    io::write_session(p, session_for_saving(session, p, image_path_, image_sha256_, wl));
+    io::write_session(p, session_for_saving(session, p, image_path_, image_sha256_, wl, speckle));
   } catch (const std::exception& e) {
     std::string text = e.what();  // FileError names the file already
     if (text.rfind(p, 0) != 0) text = p + ": " + text;

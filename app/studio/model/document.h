@@ -3,7 +3,8 @@
 //   - where the default data lives;
 //   - how a session's image path is resolved and stored (relative to the
 //     session file's folder);
-//   - the session as written (contours, image path + checksum, window/level);
+//   - the session as written (contours, image path + checksum, window/level,
+//     speckle filter);
 //   - the loading work that runs off the GUI thread (image + SHA-256, or the
 //     built-in phantom);
 //   - Document: the files open now (image, its checksum, session file), the
@@ -49,8 +50,12 @@ std::string stored_image_path(const std::string& session_path, const std::string
 /// The session to write: `session`'s contours and kept fields, with
 /// image = {stored_image_path, sha256} (keeping ImageRef extras; no image if
 /// `image_path` is empty) and display = window/level (keeping Display extras).
+/// `speckle` (a speckle_filter_name, io/speckle.h) is the view's speckle
+/// filter: stored in display.speckle, except "off" where the session has
+/// none (an older session re-saves without it); nullopt keeps the session's.
 Session session_for_saving(const Session& session, const std::string& session_path, const std::string& image_path,
-                           const std::string& image_sha256, const WindowLevel& wl);
+                           const std::string& image_sha256, const WindowLevel& wl,
+                           const std::optional<std::string>& speckle = std::nullopt);
 
 /// What a load produced (run off the GUI thread).
 struct LoadedImage {
@@ -120,7 +125,9 @@ class Document {
   /// `path` atomically. On success the document's session file is the
   /// absolute `path`; returns "" or the error, which names the file (the
   /// file on disk is then as it was).
-  std::string save(const Session& session, const std::string& path, const WindowLevel& wl);
+  /// `speckle`: the view's speckle filter, as for session_for_saving.
+  std::string save(const Session& session, const std::string& path, const WindowLevel& wl,
+                   const std::optional<std::string>& speckle = std::nullopt);
 
   /// The name in the window title: the session file's name, else the image's
   /// with " (new session)", else "built-in phantom".
