@@ -20,6 +20,11 @@ add_executable(trusmesh
 target_include_directories(trusmesh PRIVATE ${CLI11_INCLUDE_DIR})
 target_compile_definitions(trusmesh PRIVATE TRUSMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(trusmesh PRIVATE trusmesh_io trusmesh_core vspring nlohmann_json::nlohmann_json)
+# Debian's CLI11 (2.1) is header-only (its precompiled mode came in 2.2) and
+# costs each file that includes it 5 s of compiling at -O3 and 11 s under
+# ASan; precompiled once per build, it saves about 70 s (Release) and 150 s
+# (ASan) of CPU on 2 cores (docs/formats.md, "Time").
+target_precompile_headers(trusmesh PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>)
 
 # The studio's Qt-free models (app/studio/model/), built with or without the studio.
 add_subdirectory(studio/model)

@@ -46,24 +46,17 @@ double polyline_mm(const std::vector<Eigen::Vector2d>& c, bool closed) {
 }
 
 /// A stretch of a run kept for acceptance: world points and confidences.
-struct Piece {
-  std::vector<Eigen::Vector3d> world;
-  std::vector<double> confidence;
-  double length_mm = 0;
-};
-
 double length_of(const std::vector<Eigen::Vector3d>& w) {
   double L = 0;
   for (size_t i = 0; i + 1 < w.size(); ++i) L += (w[i + 1] - w[i]).norm();
   return L;
 }
 
-/// The runs' stretches to accept: trimmed by trim_mm at each end, split
-/// where the beam grazes the boundary (|cos| < min_beam_cos; the boundary
-/// normal is the run's in-plane normal tilted out of the plane as the
-/// nearest vertex normal of the fitted surface), at least min_run_mm long.
-std::vector<Piece> accepted_pieces(const ProposedRun& run, const SlicePlane& plane, const AssistOptions& o,
-                                   double min_run_mm, const vspring::QuadMesh& mesh, const vspring::Points& normals) {
+}  // namespace
+
+std::vector<ProposedRun> accepted_pieces(const ProposedRun& run, const SlicePlane& plane, const BeamModel* beam,
+                                         double min_beam_cos, double trim_mm, double min_run_mm,
+                                         const vspring::QuadMesh* surface, const vspring::Points* surface_normals) {
   const size_t n = run.world.size();
   std::vector<bool> keep(n, true);
   // Arc length along the run, for the trim.
@@ -71,8 +64,10 @@ std::vector<Piece> accepted_pieces(const ProposedRun& run, const SlicePlane& pla
   for (size_t i = 1; i < n; ++i) s[i] = s[i - 1] + (run.world[i] - run.world[i - 1]).norm();
   const double total = n ? s.back() : 0.0;
   for (size_t i = 0; i < n; ++i)
-    if (s[i] < o.trim_mm - 1e-9 || s[i] > total - o.trim_mm + 1e-9) keep[i] = false;
-  if (o.beam && o.min_beam_cos > 0) {
+    if (s[i] < trim_mm - 1e-9 || s[i] > total - trim_mm + 1e-9) keep[i] = false;
+  const bool with_surface = surface && surface_normals && surface->V.rows() > 0 &&
+                            surface_normals->rows() == surface->V.rows();
+  if (beam && min_beam_cos > 0) {
     const Eigen::Vector3d pn = plane.normal();
     for (size_t i = 0; i < n; ++i) {
       if (!keep[i]) continue;
@@ -80,28 +75,38 @@ std::vector<Piece> accepted_pieces(const ProposedRun& run, const SlicePlane& pla
       Eigen::Vector3d n2 = pn.cross(t);  // in-plane normal (either side)
       if (n2.norm() < 1e-12) continue;
       n2.normalize();
-      // The fitted surface's normal at its nearest vertex: how far the boundary leans out of the plane.
-      Eigen::Index best = 0;
-      (mesh.V.rowwise() - run.world[i].transpose()).rowwise().squaredNorm().minCoeff(&best);
-      const Eigen::Vector3d nm = normals.row(best).transpose();
-      if (n2.dot(nm) < 0) n2 = -n2;  // on the surface normal's side, so that the tilt below is the right way
-      const double b = std::clamp(nm.dot(pn), -1.0, 1.0);
-      const Eigen::Vector3d N = std::sqrt(1.0 - b * b) * n2 + b * pn;
-      const Eigen::Vector3d beam = o.beam->direction(run.world[i]);
-      if (beam.norm() > 0 && std::abs(beam.dot(N)) < o.min_beam_cos) keep[i] = false;
+      Eigen::Vector3d N = n2;  // without a surface: the boundary stands square to the plane
+      if (with_surface) {
+        // The surface's normal at its nearest vertex: how far the boundary leans out of the plane.
+        Eigen::Index best = 0;
+        (surface->V.rowwise() - run.world[i].transpose()).rowwise().squaredNorm().minCoeff(&best);
+        const Eigen::Vector3d nm = surface_normals->row(best).transpose();
+        if (n2.dot(nm) < 0) n2 = -n2;  // on the surface normal's side, so that the tilt below is the right way
+        const double b = std::clamp(nm.dot(pn), -1.0, 1.0);
+        N = std::sqrt(1.0 - b * b) * n2 + b * pn;
+      }
+      const Eigen::Vector3d dir = beam->direction(run.world[i]);
+      if (dir.norm() > 0 && std::abs(dir.dot(N)) < min_beam_cos) keep[i] = false;
     }
   }
-  std::vector<Piece> out;
-  Piece cur;
+  std::vector<ProposedRun> out;
+  ProposedRun cur;
   const auto flush = [&] {
     cur.length_mm = length_of(cur.world);
-    if (cur.world.size() >= 2 && cur.length_mm >= min_run_mm) out.push_back(cur);
-    cur = Piece{};
+    if (cur.world.size() >= 2 && cur.length_mm >= min_run_mm) {
+      double c = 0;
+      for (double x : cur.confidence) c += x;
+      cur.mean_confidence = c / static_cast<double>(cur.confidence.size());
+      out.push_back(cur);
+    }
+    cur = ProposedRun{};
   };
+  const bool has_plane = run.plane.size() == n;
   for (size_t i = 0; i < n; ++i) {
     if (keep[i]) {
       cur.world.push_back(run.world[i]);
-      cur.confidence.push_back(std::clamp(run.confidence[i], 0.0, 1.0));
+      cur.plane.push_back(has_plane ? run.plane[i] : plane.to_plane(run.world[i]));
+      cur.confidence.push_back(std::clamp(i < run.confidence.size() ? run.confidence[i] : 0.0, 0.0, 1.0));
     } else if (!cur.world.empty()) {
       flush();
     }
@@ -109,8 +114,6 @@ std::vector<Piece> accepted_pieces(const ProposedRun& run, const SlicePlane& pla
   if (!cur.world.empty()) flush();
   return out;
 }
-
-}  // namespace
 
 int AssistResult::accepted_contours() const {
   int n = 0;
@@ -233,7 +236,8 @@ AssistResult run_assist(const Volume& volume, const Session& session, const Assi
         rec.run_mm.push_back(r.length_mm);
         rec.run_confidence.push_back(r.mean_confidence);
         for (double c : r.confidence) csum += c, ++n;
-        for (Piece& piece : accepted_pieces(r, plane, options, det.min_run_mm, out.final_fit.mesh, normals)) {
+        for (ProposedRun& piece : accepted_pieces(r, plane, beam, options.min_beam_cos, options.trim_mm, det.min_run_mm,
+                                                  &out.final_fit.mesh, &normals)) {
           Contour c;
           c.id = next_id++;
           c.closed = false;

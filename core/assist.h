@@ -46,6 +46,21 @@ using SliceFilter = std::function<void(std::vector<float>& pixels, const SliceGr
 /// the confidence (docs/assist.md, "The end-to-end target").
 BoundaryDetectorOptions assist_detector_options();
 
+/// The stretches of a proposed run to accept as contours (the loop's step 4;
+/// also the studio's P, app/studio/proposal.cpp): `trim_mm` off each end;
+/// with a beam, split where it grazes the boundary, |cos(beam, boundary
+/// normal)| < `min_beam_cos` (no specular echo and no step there: at
+/// `clinical` most of the detector's invisible points); pieces shorter than
+/// `min_run_mm` dropped. The boundary normal is the run's in-plane normal
+/// tilted out of the plane as `surface` leans at its nearest vertex
+/// (`surface_normals`: vspring::vertex_normals of it); without a surface,
+/// square to the plane. Points in world LPS mm and plane mm of `plane`; the
+/// pieces' confidences are the run's, clamped to [0, 1].
+std::vector<ProposedRun> accepted_pieces(const ProposedRun& run, const SlicePlane& plane, const BeamModel* beam,
+                                         double min_beam_cos, double trim_mm, double min_run_mm,
+                                         const vspring::QuadMesh* surface = nullptr,
+                                         const vspring::Points* surface_normals = nullptr);
+
 struct AssistOptions {
   int planes = 8;                 ///< K: planes visited (>= 1)
   double min_confidence = 0.5;    ///< a run's points all have at least this (the detector's min_confidence), in (0, 1]

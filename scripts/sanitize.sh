@@ -22,7 +22,16 @@
 #    shapes x 20 contours), two study-runner sweeps (every noise condition,
 #    every pair of users), two phantom-visibility statistics (8 seeds x 4
 #    presets; rendered images), two contour-sampling sweeps (every seed and
-#    scheme; a sphere's cuts).
+#    scheme; a sphere's cuts), the assist loop's end-to-end sweep (3 seeds x
+#    2 detector settings x 8 planes: 101 s under ASan; the loop itself stays
+#    in, Assist.AcceptedPointsLieOnTheVisibleBoundary) and the clicks-prior
+#    sweep (5 seeds x 7 planes: 45 s; the detector stays in,
+#    BoundaryDetectorPhantom.*), and the command-line bad-input tables of
+#    the mesh, session and markups readers (33, 23 and 16 s: those readers
+#    are fuzzed under ASan + UBSan, scripts/fuzz.sh, on thousands of bad
+#    inputs; their error messages are checked in the normal run; the image
+#    table stays in, images are
+#    not fuzzed).
 # They all still run, unsanitized, in the normal suite (docs/formats.md,
 # "Time", has what this saves).
 #   ASAN_BUILD_DIR=...  another build folder   JOBS=N  parallel jobs (default: cores)
@@ -56,7 +65,7 @@ CC=gcc CXX=g++ cmake -S . -B "$BUILD_DIR" $(generator_args "$BUILD_DIR") -DTRUSM
 cmake --build "$BUILD_DIR" -j "$JOBS"
 built=$(date +%s)
 status=0
-EXCLUDE=${SANITIZE_EXCLUDE-'^(PriorFit\.(LeaveOneOutGainOnRealGlands|ShapesThatAreNotProstatesAreNotPulledWithTwentyContours)|StudyRunner\.(NoiseConditionsInOrderAndTheSameRowsForAnyThreadCount|RepeatabilityComparesEveryOrderedPairOfUsers)|PhantomVisibility\.(InvisibleFractionOrderedEasyClinicalHard|ImageHasContrastWhereVisibleAndNoneWhereNot)|Shapes\.(DeterministicPerSeed|SphereCutIsACircle))$'}
+EXCLUDE=${SANITIZE_EXCLUDE-'^(BadInput\.(Meshes|Sessions|Markups)|Assist\.EndToEndFromTwoHandContoursAndEightPlanes|BoundaryDetectorPhantom\.ThreeClicksOnTheBoundaryAtClinicalOverSeeds|PriorFit\.(LeaveOneOutGainOnRealGlands|ShapesThatAreNotProstatesAreNotPulledWithTwentyContours)|StudyRunner\.(NoiseConditionsInOrderAndTheSameRowsForAnyThreadCount|RepeatabilityComparesEveryOrderedPairOfUsers)|PhantomVisibility\.(InvisibleFractionOrderedEasyClinicalHard|ImageHasContrastWhereVisibleAndNoneWhereNot)|Shapes\.(DeterministicPerSeed|SphereCutIsACircle))$'}
 exclude=()
 if [ -n "$EXCLUDE" ]; then exclude=(-E "$EXCLUDE"); fi
 (cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" -LE gui "${exclude[@]}") || status=$?

@@ -32,6 +32,7 @@ endfunction()
 # --- vspring ---------------------------------------------------------------
 trusmesh_test(template_test SOURCES template_test.cpp LIBS vspring)
 trusmesh_test(deform_test SOURCES deform_test.cpp LIBS vspring)
+trusmesh_test(nearest_points_test SOURCES nearest_points_test.cpp LIBS vspring)  # the shape prior's k-d tree against brute force
 trusmesh_test(validate_test SOURCES validate_test.cpp LIBS vspring)
 # --- core ------------------------------------------------------------------
 trusmesh_test(history_guidance_test SOURCES history_guidance_test.cpp LIBS trusmesh_core)

@@ -1,3 +1,9 @@
+// app/studio/main_window.cpp — the studio's window (app/studio/main_window.h).
+// Long (about 650 lines) because it is where the parts are wired together:
+// the actions and their keys, the menus, the docks, loading off the GUI
+// thread and its progress, the title and the recent files. Each of those is
+// a few dozen lines of Qt wiring with no logic of its own; the logic lives
+// in core/, app/studio/model/ and the views and controllers it connects.
 #include "app/studio/main_window.h"
 
 #include "app/studio/export_actions.h"

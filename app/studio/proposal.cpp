@@ -277,6 +277,12 @@ bool ProposalController::propose() {
   const DrawingTool& stroke = slice_->drawingTool();
   std::vector<Eigen::Vector2d> prior;
   Prior from = Prior::Surface;
+  // The surface on screen (the final fit, or its preview while the final is
+  // on its way): the prior without clicks, and with a beam how the boundary
+  // leans out of the plane (the grazing-beam refusal, core/assist.h).
+  std::shared_ptr<const FitOutcome> surface = live_fit_->fittedOutcome();
+  if (!surface || !surface->slicer) surface = live_fit_->shown();
+  if (surface && !surface->ok()) surface.reset();
   if (stroke.pressed() && stroke.active()) {
     emit message(tr("Propose contours: release the mouse button first, then P"));
     return false;
@@ -296,10 +302,7 @@ bool ProposalController::propose() {
     }
     from = Prior::Clicks;
   } else {
-    // The surface on screen (the final fit, or its preview while the final is on its way).
-    std::shared_ptr<const FitOutcome> surface = live_fit_->fittedOutcome();
-    if (!surface || !surface->slicer) surface = live_fit_->shown();
-    if (!surface || !surface->ok() || !surface->slicer) {
+    if (!surface || !surface->slicer) {
       emit message(model_->session().contours.size() < 2
                        ? tr("Propose contours: there is no fitted surface yet to search along — %1 (or draw partial "
                             "contours on at least 2 planes for a surface)")
@@ -331,7 +334,7 @@ bool ProposalController::propose() {
   busy_ = true;
   const quint64 gen = ++generation_;
   const BoundaryDetectorOptions options = options_;
-  watcher_->setFuture(QtConcurrent::run([volume, plane, prior, beam, options, gen] {
+  watcher_->setFuture(QtConcurrent::run([volume, plane, prior, beam, options, gen, surface] {
     ProposalResult r;
     r.generation = gen;
     const auto t0 = std::chrono::steady_clock::now();
@@ -339,6 +342,19 @@ bool ProposalController::propose() {
       const SliceGrid grid = grid_around(prior, options.band_mm + options.window_mm + 1.0, kPixelMm);
       const SliceImage image = detector_slice(*volume, plane, grid);
       r.runs = detect_boundary(image, prior, options, beam ? &*beam : nullptr).runs;
+      if (beam) {  // as the assist loop: no points where the beam grazes the boundary
+        const AssistOptions loop;
+        const vspring::QuadMesh* mesh = surface ? &surface->fit.mesh : nullptr;
+        const vspring::Points normals = mesh ? vspring::vertex_normals(*mesh) : vspring::Points();
+        std::vector<ProposedRun> kept;
+        for (const ProposedRun& run : r.runs)
+          for (ProposedRun& piece : accepted_pieces(run, plane, &*beam, loop.min_beam_cos, loop.trim_mm, options.min_run_mm,
+                                                    mesh, mesh ? &normals : nullptr))
+            kept.push_back(std::move(piece));
+        std::stable_sort(kept.begin(), kept.end(),
+                         [](const ProposedRun& a, const ProposedRun& b) { return a.length_mm > b.length_mm; });
+        r.runs = std::move(kept);
+      }
     } catch (const std::exception& e) {
       r.error = e.what();
       r.runs.clear();

@@ -6,7 +6,9 @@
 // surface's cut (surface_prior). It works on the sampled,
 // median speckle-reduced slice (io/speckle.h), with the probe's beam from the
 // session's phantom metadata when it has one, off the GUI thread
-// (QtConcurrent). The confident runs it finds wait, drawn in the 2D view as
+// (QtConcurrent), with the assist loop's detector settings and, with a
+// beam, its refusal of the points where the beam grazes the boundary
+// (core/assist.h accepted_pieces). The confident runs it finds wait, drawn in the 2D view as
 // dashed polylines coloured by confidence (red at the detector's threshold,
 // yellow, green at 1) with their length in mm; Enter accepts them all, a
 // click on one accepts only it, Esc discards them. Accepted runs become
