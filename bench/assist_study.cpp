@@ -14,7 +14,12 @@
 // truth (what perfect placement or perfect coverage would give);
 // TRUSMESH_ASSIST_DEFAULT_DETECTOR (the detector's own defaults instead of
 // assist_detector_options), _BEAM_COS, _TRIM, _BAND, _MIN_CONFIDENCE, _SIGMA,
-// _PRIOR_WEIGHT and _NO_PRIOR override AssistOptions for experiments.
+// _PRIOR_WEIGHT and _NO_PRIOR override AssistOptions for experiments;
+// TRUSMESH_DETECTOR_SHARPNESS=MIN,FULL (or off), _SHARP_MM and
+// _SHARP_COLUMNS_MM the detector's sharpness test (both modes);
+// TRUSMESH_ASSIST_DUMP=FILE appends every visited plane's trace, one CSV
+// row per column (factors, in a run or not, distance to the truth,
+// visibility), for choosing the detector's tests on labelled columns.
 // Per seed: 7 planes through the gland x 3 priors (the truth's cut inflated
 // and deflated by 3 mm, an ellipse through 3 of its points), sampled at
 // 0.3 mm, median speckle reduction, detection with the probe's beam.
@@ -47,6 +52,60 @@ using namespace trusmesh;
 using trusmesh::test::three_points;
 
 namespace {
+
+/// Experiments on the detector's sharpness test (core/boundary_detector.h):
+/// TRUSMESH_DETECTOR_SHARPNESS=MIN,FULL (its ramp; "off": no test),
+/// TRUSMESH_DETECTOR_SHARP_MM, TRUSMESH_DETECTOR_SHARP_COLUMNS_MM.
+void detector_env(BoundaryDetectorOptions& o) {
+  if (const char* v = std::getenv("TRUSMESH_DETECTOR_SHARPNESS")) {
+    if (std::string(v) == "off") o.min_sharpness = -3, o.full_sharpness = -2;
+    else if (std::sscanf(v, "%lf,%lf", &o.min_sharpness, &o.full_sharpness) != 2)
+      std::fprintf(stderr, "assist_study: TRUSMESH_DETECTOR_SHARPNESS '%s' is not MIN,FULL or off (ignored)\n", v);
+  }
+  if (const char* v = std::getenv("TRUSMESH_DETECTOR_SHARP_MM")) o.sharp_mm = std::atof(v);
+  if (const char* v = std::getenv("TRUSMESH_DETECTOR_SHARP_COLUMNS_MM")) o.sharp_columns_mm = std::atof(v);
+}
+
+/// With TRUSMESH_ASSIST_DUMP=FILE: every visited plane detected again as
+/// the loop did (same prior, grid, filter, options, beam), one CSV row per
+/// column of the trace (appended): its confidence and factors, whether it is
+/// in a returned run, its distance to the truth and what the visibility
+/// query says there. For choosing the detector's tests on labelled columns.
+void dump_columns(const char* path, int seed, const AssistResult& r, const AssistOptions& ao, const Phantom& ph,
+                  const PhantomVisibility& vis) {
+  FILE* f = std::fopen(path, "a");
+  if (!f) return;
+  std::fseek(f, 0, SEEK_END);
+  if (std::ftell(f) == 0)
+    std::fprintf(f, "seed,step,col,in_run,confidence,contrast,margin,stability,echo,capsule,sharpness,step_ratio,inside,"
+                    "outside,prominence,beam_cos,offset,dist,visible,vis_contrast,sector_fade,tangential,transmission,"
+                    "cos_incidence\n");
+  BoundaryDetectorOptions det = ao.detector;
+  det.min_confidence = ao.min_confidence;
+  const SurfaceDistance d(ph.truth);
+  for (const AssistPlane& p : r.planes) {
+    if (p.prior.size() < 3 || !p.skipped.empty()) continue;
+    const SlicePlane sp(p.plane.origin, p.e1, p.e2);
+    const SliceGrid grid = grid_around(p.prior, det.band_mm + det.window_mm + 1.0, ao.pixel_mm);
+    SliceImage im = sample_slice(ph.volume, sp, grid);
+    if (ao.filter) ao.filter(im.pixels, grid);
+    const BoundaryProposal bp = detect_boundary(im, p.prior, det, ao.beam ? &*ao.beam : nullptr);
+    const BoundaryTrace& t = bp.trace;
+    for (size_t c = 0; c < t.point.size(); ++c) {
+      bool in_run = false;
+      for (const ProposedRun& run : bp.runs)
+        for (const auto& q : run.plane) in_run = in_run || q == t.point[c];
+      const Eigen::Vector3d w = sp.to_world(t.point[c]);
+      const BoundaryVisibility b = vis.at(w);
+      std::fprintf(f, "%d,%d,%zu,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%d,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                   seed, p.step, c, in_run ? 1 : 0, t.confidence[c], t.contrast[c], t.margin[c], t.stability[c], t.echo[c],
+                   t.capsule[c], t.sharpness[c], t.step_ratio[c], t.inside[c], t.outside[c], t.prominence[c], t.beam_cos[c],
+                   t.offset[c], d.distance(w), b.visible ? 1 : 0, b.contrast, b.sector_fade, b.tangential, b.transmission,
+                   b.cos_incidence);
+    }
+  }
+  std::fclose(f);
+}
 
 
 bool set_difficulty(PhantomOptions& o, const std::string& difficulty) {
@@ -164,6 +223,7 @@ int loop_study(int first_seed, int last_seed, double spacing, const std::string&
     AssistOptions ao;
     ao.planes = planes;
     if (std::getenv("TRUSMESH_ASSIST_DEFAULT_DETECTOR")) ao.detector = BoundaryDetectorOptions{};  // the detector's own defaults, for comparison
+    detector_env(ao.detector);
     if (!std::getenv("TRUSMESH_ASSIST_NO_PRIOR")) ao.fit.prior = io::shipped_prior();  // the shipped shape model
     ao.beam = BeamModel{ph.metadata.probe_origin, ph.metadata.probe_axis};
     if (const char* v = std::getenv("TRUSMESH_ASSIST_BEAM_COS")) ao.min_beam_cos = std::atof(v);  // experiments
@@ -180,6 +240,7 @@ int loop_study(int first_seed, int last_seed, double spacing, const std::string&
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
     const AssistScore sc = score_assist(r, ph.truth, &vis);
+    if (const char* dump = std::getenv("TRUSMESH_ASSIST_DUMP")) dump_columns(dump, seed, r, ao, ph, vis);
     if (std::getenv("TRUSMESH_ASSIST_VERBOSE")) {
       print_planes(r, ph, vis);
       print_worst(r, ph, vis);
@@ -331,7 +392,8 @@ int main(int argc, char** argv) {
       const std::vector<Eigen::Vector2d> cut = surface_prior(slicer, plane);
       if (cut.size() < 20) continue;
       for (const auto& prior : {offset_curve(cut, 3.0), offset_curve(cut, -3.0), ellipse_prior(three_points(cut))}) {
-        const BoundaryDetectorOptions opt;
+        BoundaryDetectorOptions opt;
+        detector_env(opt);
         const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
         SliceImage im = sample_slice(ph.volume, plane, grid);
         reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);

@@ -4,7 +4,9 @@
 //   build/bench/snap_bench --benchmark_min_time=1       the benchmarks
 //   build/bench/snap_bench study [SEEDS=5] [SPACING_MM=0.55] [SIGMA_MM=1] [DETECTOR=snap|default]
 // (SIGMA_MM: the wobble, 0 = strokes exactly on the truth's cut; DETECTOR:
-// snap_detector_options() or BoundaryDetectorOptions' defaults.)
+// snap_detector_options() or BoundaryDetectorOptions' defaults;
+// TRUSMESH_DETECTOR_SHARPNESS=MIN,FULL or off sets the detector's
+// sharpness test, for experiments.)
 // Input: the phantom at PhantomDifficulty::clinical. Benchmarks: seed 4 at
 // its default 0.35 mm voxels, the plane across the probe axis through the
 // gland's centre, a 30 mm stroke = the truth's cut on the longest visible
@@ -245,6 +247,12 @@ int main(int argc, char** argv) {
     }
     SnapOptions opt;
     if (det == "default") opt.detector = BoundaryDetectorOptions{};
+    // Experiments on the detector's sharpness test: TRUSMESH_DETECTOR_SHARPNESS=MIN,FULL (or "off").
+    if (const char* v = std::getenv("TRUSMESH_DETECTOR_SHARPNESS")) {
+      if (std::string(v) == "off") opt.detector.min_sharpness = -3, opt.detector.full_sharpness = -2;
+      else if (std::sscanf(v, "%lf,%lf", &opt.detector.min_sharpness, &opt.detector.full_sharpness) != 2)
+        std::fprintf(stderr, "snap_bench: TRUSMESH_DETECTOR_SHARPNESS '%s' is not MIN,FULL or off (ignored)\n", v);
+    }
     return study(seeds, spacing, sigma, opt);
   }
   benchmark::Initialize(&argc, argv);

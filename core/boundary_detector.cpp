@@ -1,7 +1,7 @@
 // core/boundary_detector.cpp — the gland's boundary in a band about a prior
 // (core/boundary_detector.h): profiles along the prior's normals, a score
 // per position (dark inside, bright capsule, brighter outside), a closed
-// dynamic-programming path at two smoothing scales, the confidence's four
+// dynamic-programming path at two smoothing scales, the confidence's six
 // factors and the confident runs. Plane mm throughout, world only at the end.
 // The open-curve mode (detect_boundary_open, for snapping strokes) is the same
 // with the columns' ends clamped instead of wrapped round.
@@ -273,10 +273,13 @@ void check_options(const BoundaryDetectorOptions& o) {
   pos(o.fine_scale_mm, "fine_scale_mm");
   pos(o.coarse_scale_mm, "coarse_scale_mm");
   pos(o.stability_mm, "stability_mm");
+  pos(o.sharp_mm, "sharp_mm");
+  if (!(o.sharp_columns_mm >= 0)) bad("sharp_columns_mm must be >= 0");
   if (!(o.gap_mm >= 0) || !(o.gap_mm < o.window_mm)) bad("gap_mm must be in [0, window_mm)");
   if (!(o.smoothness >= 0)) bad("smoothness must be >= 0");
   if (!(o.min_contrast < o.full_contrast) || !(o.min_margin < o.full_margin) || !(o.min_echo < o.full_echo) ||
-      !(o.min_cv_ratio < o.full_cv_ratio) || !(o.capsule_cos_lo < o.capsule_cos_hi) || !(o.full_capsule > 0))
+      !(o.min_cv_ratio < o.full_cv_ratio) || !(o.capsule_cos_lo < o.capsule_cos_hi) || !(o.full_capsule > 0) ||
+      !(o.min_sharpness < o.full_sharpness))
     bad("each confidence ramp needs min < full");
   if (!(o.min_confidence >= 0 && o.min_confidence <= 1)) bad("min_confidence must be in [0, 1]");
   if (!(o.min_run_mm >= 0)) bad("min_run_mm must be >= 0");
@@ -613,10 +616,45 @@ void detect_on_columns(const SliceImage& image, const BoundaryDetectorOptions& o
   std::vector<double> cv_sorted = cv;
   const double cv_typical = std::max(1e-9, percentile(cv_sorted, 0.5));
 
+  // The sharpness test: a boundary steps within the speckle's and the
+  // capsule's scale (about a mm), a fade ramps over several mm. The narrow
+  // step (the fine profile's mean over sharp_mm +- 0.25 mm outside minus
+  // inside) over the window step (out - in), both summed over the columns
+  // within +- sharp_columns_mm (a ratio of sums: the speckle averages out
+  // before dividing). About 1 for a sharp step, about half for a ramp as
+  // wide as the windows.
+  std::vector<double> narrow(static_cast<size_t>(C)), wide(static_cast<size_t>(C));
+  {
+    const int ks = std::max(1, static_cast<int>(std::lround(o.sharp_mm / o.step_mm)));
+    const int kw = std::max(0, static_cast<int>(std::lround(0.25 / o.step_mm)));
+    const int shift = std::max(0, static_cast<int>(std::lround(0.5 / o.step_mm)));
+    for (int c = 0; c < C; ++c) {
+      const int m = pf[static_cast<size_t>(c)] + half_win;
+      // The steepest such step centred within +-0.5 mm of the position: a
+      // capsule peak a little off the position would otherwise bleed into
+      // one side only and make a sharp boundary look smeared.
+      double best = kNegInf;
+      for (int sh = -shift; sh <= shift; ++sh) {
+        double si = 0, so = 0;
+        for (int d = -kw; d <= kw; ++d) {
+          so += fine.at(c, std::clamp(m + sh + ks + d, 0, M - 1));
+          si += fine.at(c, std::clamp(m + sh - ks + d, 0, M - 1));
+        }
+        best = std::max(best, (so - si) / (2 * kw + 1));
+      }
+      narrow[static_cast<size_t>(c)] = best;
+      double in, out;
+      window_means(fine, c, m, in, out);
+      wide[static_cast<size_t>(c)] = out - in;
+    }
+  }
+  const int sharp_r = static_cast<int>(std::lround(o.sharp_columns_mm / o.column_spacing_mm));
+
   // The confidence's factors.
   tr.point.resize(static_cast<size_t>(C));
   tr.confidence.assign(static_cast<size_t>(C), 0.0);
-  tr.contrast = tr.margin = tr.stability = tr.echo = tr.capsule = tr.inside = tr.outside = tr.prominence = tr.confidence;
+  tr.contrast = tr.margin = tr.stability = tr.echo = tr.capsule = tr.sharpness = tr.step_ratio = tr.inside = tr.outside =
+      tr.prominence = tr.confidence;
   tr.beam_cos = cosw;
   const int exclude = std::max(1, static_cast<int>(std::lround(1.0 / o.step_mm)));
   std::vector<double> raw_conf(static_cast<size_t>(C));
@@ -645,7 +683,15 @@ void detect_on_columns(const SliceImage& image, const BoundaryDetectorOptions& o
     tr.outside[ci] = out / level;
     tr.prominence[ci] = (fine.at(c, m) - std::max(in, out)) / level;
     tr.capsule[ci] = beam ? 1.0 - ramp(cosw[ci], o.capsule_cos_lo, o.capsule_cos_hi) * (1.0 - ramp(tr.prominence[ci], 0.0, o.full_capsule)) : 1.0;
-    raw_conf[ci] = tr.contrast[ci] * tr.margin[ci] * tr.stability[ci] * tr.echo[ci] * tr.capsule[ci];
+    double sn = 0, sw = 0;
+    for (int d = -sharp_r; d <= sharp_r; ++d) {
+      const int cc = column(c + d, C, closed);
+      if (!closed && cc != c + d) continue;  // open: only the columns that exist
+      sn += narrow[static_cast<size_t>(cc)], sw += wide[static_cast<size_t>(cc)];
+    }
+    tr.step_ratio[ci] = sw > 1e-3 * level ? std::clamp(sn / sw, -1.0, 2.0) : 0.0;
+    tr.sharpness[ci] = ramp(tr.step_ratio[ci], o.min_sharpness, o.full_sharpness);
+    raw_conf[ci] = tr.contrast[ci] * tr.margin[ci] * tr.stability[ci] * tr.echo[ci] * tr.capsule[ci] * tr.sharpness[ci];
   }
   // A running median over 5 columns (+-1 mm) against single-column flicker.
   for (int c = 0; c < C; ++c) {

@@ -13,7 +13,10 @@
 // dynamic programming (every start state of one column tried), at a fine and
 // a coarse profile smoothing; confidence = contrast x margin x stability x
 // echo (shadow / drop-out) x capsule (absent where the beam meets the
-// boundary head-on: a faded boundary), each a smooth ramp to [0, 1].
+// boundary head-on: a faded boundary) x sharpness (the step within +-1 mm
+// against the step over the windows: a boundary is a step at the speckle's
+// scale, a faded sector's blend a ramp over several mm), each a smooth ramp
+// to [0, 1].
 // detect_boundary_open is the same along an open curve (a user's stroke, for
 // core/contour_snap.h), its ends clamped instead of wrapped round.
 //
@@ -91,6 +94,17 @@ struct BoundaryDetectorOptions {
   double capsule_cos_lo = 0.4;     ///< with a beam: where |cos(beam, normal)| is below this no capsule echo is expected ...
   double capsule_cos_hi = 0.8;     ///< ... above this one is, and its absence (a faded boundary) refuses the point
   double full_capsule = 0.1;       ///< capsule prominence (peak over the brighter side, / tissue level) that counts as present
+  /// The sharpness test (a boundary is a step at the speckle scale, a fade
+  /// a ramp over several mm): the narrow step, the profile's mean over
+  /// sharp_mm +- 0.25 mm outside minus that inside (the steepest such step
+  /// centred within +-0.5 mm of the position), over the window step
+  /// (out - in), both summed over the columns within +- sharp_columns_mm.
+  /// Only refuses (the path is unchanged); min_sharpness < full_sharpness
+  /// <= -1 switches it off.
+  double sharp_mm = 1.0;
+  double sharp_columns_mm = 2.0;
+  double min_sharpness = 0.7;      ///< that ratio below which the step is a ramp (confidence 0) ...
+  double full_sharpness = 0.9;     ///< ... above which it is a boundary's step (1)
   double min_confidence = 0.5;     ///< a run's points all have at least this confidence
   double min_run_mm = 8.0;         ///< runs shorter than this are dropped
 };
@@ -121,7 +135,8 @@ struct BoundaryTrace {
   std::vector<double> offset;            ///< the path's offset along the normal, mm
   std::vector<Eigen::Vector2d> point;    ///< prior + offset * normal
   std::vector<double> confidence;        ///< combined, [0, 1]
-  std::vector<double> contrast, margin, stability, echo, capsule;  ///< its factors, [0, 1] each
+  std::vector<double> contrast, margin, stability, echo, capsule, sharpness;  ///< its factors, [0, 1] each
+  std::vector<double> step_ratio;        ///< the narrow step over the window step (the sharpness test's measure; about 1 for a sharp step)
   std::vector<double> inside, outside;   ///< mean echo inside / outside the point, over the band's tissue level
   std::vector<double> prominence;        ///< the capsule's peak over the brighter side, over the tissue level
   std::vector<double> beam_cos;          ///< |cos(beam, normal)|; without a beam, the column's evidence of a capsule peak, [0, 1]

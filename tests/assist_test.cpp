@@ -169,8 +169,9 @@ TEST(Assist, AcceptedPointsLieOnTheVisibleBoundary) {
   EXPECT_GE(static_cast<double>(within) / points, 0.95);
   // The invisible share (<= 2 %, the target's, with 8 planes) is asserted in
   // EndToEndFromTwoHandContoursAndEightPlanes: after 4 planes these two
-  // seeds give 2.5 % (docs/assist.md).
-  EXPECT_LE(static_cast<double>(hidden) / points, 0.04);
+  // seeds give 1.55 % (2.5 % before the detector's sharpness test, which
+  // refuses the faded sectors' blends; docs/assist.md).
+  EXPECT_LE(static_cast<double>(hidden) / points, 0.025);
   std::printf("both seeds: %ld points, %.1f%% within 1 mm, %.2f%% invisible, coverage %.1f%%\n", points,
               100.0 * within / points, 100.0 * hidden / points, 100 * covered / std::max(1e-9, visible));
 }

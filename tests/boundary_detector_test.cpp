@@ -19,6 +19,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -57,6 +58,31 @@ SliceImage drawn_image(double shadow_from = 0, double shadow_to = 0, unsigned se
       if (a < 0) a += 360;
       double v = (r < kRadius ? 60.0 : 130.0) + 150.0 * std::exp(-0.5 * std::pow((r - kRadius) / 0.5, 2));
       if (a > shadow_from && a < shadow_to && r > 8.0) v *= 0.15;
+      im.pixels[static_cast<size_t>(j) * im.grid.width + i] = static_cast<float>(v * speckle(rng));
+    }
+  im.raw = im.pixels;
+  return im;
+}
+
+/// Like drawn_image(), but the wedge of directions (fade_from, fade_to)
+/// degrees is faded as the phantom fades a sector (core/phantom_image.cpp):
+/// no bright ring there, and the tissue next to the disc at the disc's level,
+/// blended into the tissue's over 5-11 mm beyond the boundary (a smoothstep).
+/// The end of the blend is a step of the full contrast, 6 mm wide, centred
+/// 8 mm outside the boundary: the ramp the sharpness test refuses.
+SliceImage faded_image(double fade_from, double fade_to, unsigned seed = 3) {
+  SliceImage im = drawn_image(0, 0, seed);
+  std::mt19937 rng(seed + 100);
+  std::gamma_distribution<double> speckle(6.0, 1.0 / 6.0);
+  for (int j = 0; j < im.grid.height; ++j)
+    for (int i = 0; i < im.grid.width; ++i) {
+      const Eigen::Vector2d p = im.grid.point(i, j);
+      const double r = p.norm();
+      double a = std::atan2(p.y(), p.x()) / kDeg;
+      if (a < 0) a += 360;
+      if (!(a > fade_from && a < fade_to)) continue;
+      const double t = std::clamp((r - kRadius - 5.0) / 6.0, 0.0, 1.0);
+      const double v = 60.0 + 70.0 * t * t * (3 - 2 * t);
       im.pixels[static_cast<size_t>(j) * im.grid.width + i] = static_cast<float>(v * speckle(rng));
     }
   im.raw = im.pixels;
@@ -221,6 +247,73 @@ TEST(BoundaryDetector, DrawnShadowIsRefused) {
   EXPECT_GT(len, 0.7 * 2 * kPi * kRadius * (290.0 / 360.0));
 }
 
+TEST(BoundaryDetector, DrawnFadeIsRefusedAsARamp) {
+  // A faded wedge as the phantom draws one: the detector's only edge there
+  // is the blend's end, a full-contrast step 6 mm wide about 8 mm out, which
+  // it took for the boundary. The sharpness test refuses it (a boundary
+  // steps within about a mm) and keeps the sharp rest of the disc, with the
+  // detector's defaults and with snapping's (= the assist loop's) windows.
+  const SliceImage im = faded_image(60, 200);
+  BoundaryDetectorOptions snap_like;  // core/contour_snap.h snap_detector_options()
+  snap_like.gap_mm = 1.5;
+  snap_like.window_mm = 3.0;
+  snap_like.capsule_weight = 2.0;
+  for (const auto& [name, base] : {std::pair<const char*, BoundaryDetectorOptions>{"defaults", {}}, {"snapping's", snap_like}}) {
+    BoundaryDetectorOptions off = base;  // the test switched off: the ramp always passes
+    off.min_sharpness = -3.0;
+    off.full_sharpness = -2.0;
+    // Points in the wedge; the worst error on the sharp part (> 10 deg from
+    // the wedge) and next to the wedge, where the path turns towards the ramp.
+    auto wedge_points = [](const BoundaryProposal& p, double* len, double* worst_sharp, double* worst_near) {
+      long in = 0;
+      *len = 0, *worst_sharp = 0, *worst_near = 0;
+      for (const auto& run : p.runs) {
+        *len += run.length_mm;
+        for (const auto& q : run.plane) {
+          double a = std::atan2(q.y(), q.x()) / kDeg;
+          if (a < 0) a += 360;
+          const double e = std::abs(q.norm() - kRadius);
+          if (a > 62 && a < 198) ++in;
+          else if (a > 50 && a < 210) *worst_near = std::max(*worst_near, e);
+          else *worst_sharp = std::max(*worst_sharp, e);
+        }
+      }
+      return in;
+    };
+    // The prior 3 mm outside: the blend's end (20-26 mm) lies within its band
+    // (the wedge is wide enough for the path's slope limit to reach it).
+    double len_off, len, worst_off, worst, near_off, near;
+    const BoundaryProposal p_off = detect_boundary(im, circle(18.0), off);
+    const BoundaryProposal p = detect_boundary(im, circle(18.0), base);
+    const long in_off = wedge_points(p_off, &len_off, &worst_off, &near_off), in = wedge_points(p, &len, &worst, &near);
+    // The step ratio along the trace: sharp outside the wedge, a ramp's inside it.
+    std::vector<double> sharp, ramp;
+    for (size_t c = 0; c < p.trace.point.size(); ++c) {
+      const Eigen::Vector2d& q = p.trace.point[c];
+      double a = std::atan2(q.y(), q.x()) / kDeg;
+      if (a < 0) a += 360;
+      if (a > 80 && a < 180 && q.norm() > kRadius + 3) ramp.push_back(p.trace.step_ratio[c]);
+      else if ((a < 50 || a > 210) && std::abs(q.norm() - kRadius) < 0.5) sharp.push_back(p.trace.step_ratio[c]);
+    }
+    ASSERT_GT(ramp.size(), 50u) << name;
+    ASSERT_GT(sharp.size(), 100u) << name;
+    std::sort(ramp.begin(), ramp.end());
+    std::sort(sharp.begin(), sharp.end());
+    std::printf("faded wedge 60-200 deg, %s: without the sharpness test %ld points in the wedge (%.1f mm of runs), with it "
+                "%ld (%.1f mm); step ratio on the sharp edge median %.2f (10th percentile %.2f), on the ramp median %.2f "
+                "(90th %.2f)\n",
+                name, in_off, len_off, in, len, sharp[sharp.size() / 2], sharp[sharp.size() / 10], ramp[ramp.size() / 2],
+                ramp[ramp.size() * 9 / 10]);
+    EXPECT_GE(in_off, 10) << name << ": without the test the ramp is proposed (what the test is for)";
+    EXPECT_EQ(in, 0) << name;
+    EXPECT_LT(worst, 0.5) << name;
+    EXPECT_LT(near, 1.0) << name;
+    EXPECT_GT(len, 0.8 * 2 * kPi * kRadius * (220.0 / 360.0)) << name;  // the sharp rest, nearly all of it
+    EXPECT_GT(sharp[sharp.size() / 10], base.full_sharpness) << name;
+    EXPECT_LT(ramp[ramp.size() * 9 / 10], base.full_sharpness) << name;
+  }
+}
+
 TEST(BoundaryDetector, FlatImageGivesNothing) {
   SliceImage im = drawn_image();
   std::mt19937 rng(5);
@@ -315,9 +408,15 @@ TEST(BoundaryDetectorPhantom, ThreeClicksOnTheBoundaryAtClinicalOverSeeds) {
   // truth's cut: the two points farthest apart and the one farthest from
   // their chord) make the prior (clicks_prior), then as the studio does:
   // median speckle reduction, the beam from the phantom. At the clinical
-  // preset, over 5 seeds, on the test planes.
+  // preset, over 5 seeds, on the test planes. The same without the
+  // sharpness test, for its effect: it refuses the faded sectors' blends
+  // (hidden points far off the boundary); 3.45 % hidden without it.
   const BoundaryDetectorOptions opt;
-  Score total;
+  BoundaryDetectorOptions no_sharpness = opt;
+  no_sharpness.min_sharpness = -3.0;
+  no_sharpness.full_sharpness = -2.0;
+  Score total, total_off;
+  long hidden_far = 0, hidden_far_off = 0;  // hidden points > 2 mm from the true surface
   for (unsigned seed : {1u, 2u, 3u, 4u, 5u}) {
     PhantomOptions o;
     apply_difficulty(o, PhantomDifficulty::Clinical);
@@ -346,9 +445,15 @@ TEST(BoundaryDetectorPhantom, ThreeClicksOnTheBoundaryAtClinicalOverSeeds) {
         for (const auto& w : run.world) {
           ++s.points;
           if (dist.distance(w) <= 1.0) ++s.within_1mm;
-          if (!vis.visible(w)) ++s.hidden;
+          if (!vis.visible(w)) ++s.hidden, hidden_far += dist.distance(w) > 2.0;
         }
       }
+      for (const auto& run : detect_boundary(im, prior, no_sharpness, &beam).runs)
+        for (const auto& w : run.world) {
+          ++total_off.points;
+          if (dist.distance(w) <= 1.0) ++total_off.within_1mm;
+          if (!vis.visible(w)) ++total_off.hidden, hidden_far_off += dist.distance(w) > 2.0;
+        }
     }
     std::printf("seed %u clinical, 3 clicks: %ld points, %.1f%% within 1 mm, %.2f%% hidden, shortest run %.1f mm; "
                 "the ellipse up to %.1f mm off the true cut\n",
@@ -360,9 +465,17 @@ TEST(BoundaryDetectorPhantom, ThreeClicksOnTheBoundaryAtClinicalOverSeeds) {
     total.shortest_run = std::min(total.shortest_run, s.shortest_run);
   }
   const double precision = static_cast<double>(total.within_1mm) / std::max(1L, total.points);
-  std::printf("5 seeds clinical, 3 clicks: %ld points, %.1f%% within 1 mm, %.2f%% hidden\n", total.points,
-              100 * precision, 100.0 * total.hidden / std::max(1L, total.points));
+  const double hidden_frac = static_cast<double>(total.hidden) / std::max(1L, total.points);
+  const double hidden_off = static_cast<double>(total_off.hidden) / std::max(1L, total_off.points);
+  std::printf("5 seeds clinical, 3 clicks: %ld points, %.1f%% within 1 mm, %.2f%% hidden (%ld > 2 mm off); without the "
+              "sharpness test %ld points, %.1f%% within 1 mm, %.2f%% hidden (%ld > 2 mm off)\n",
+              total.points, 100 * precision, 100 * hidden_frac, hidden_far, total_off.points,
+              100.0 * total_off.within_1mm / std::max(1L, total_off.points), 100 * hidden_off, hidden_far_off);
   EXPECT_GE(precision, 0.95);
+  EXPECT_LE(hidden_frac, 0.0275);
+  EXPECT_LT(hidden_frac, 0.75 * hidden_off);
+  EXPECT_LE(2 * hidden_far, hidden_far_off);
+  EXPECT_GT(total.points, 0.9 * total_off.points);  // the visible boundary stays
   EXPECT_GE(total.shortest_run, 8.0);
 }
 
@@ -450,6 +563,15 @@ TEST(BoundaryDetector, BadInputThrows) {
   EXPECT_THROW(detect_boundary(im, circle(12.0), o), std::invalid_argument);
   o = {};
   o.min_contrast = o.full_contrast;
+  EXPECT_THROW(detect_boundary(im, circle(12.0), o), std::invalid_argument);
+  o = {};
+  o.min_sharpness = o.full_sharpness;
+  EXPECT_THROW(detect_boundary(im, circle(12.0), o), std::invalid_argument);
+  o = {};
+  o.sharp_mm = 0;
+  EXPECT_THROW(detect_boundary(im, circle(12.0), o), std::invalid_argument);
+  o = {};
+  o.sharp_columns_mm = -1;
   EXPECT_THROW(detect_boundary(im, circle(12.0), o), std::invalid_argument);
 }
 
