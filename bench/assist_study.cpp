@@ -38,7 +38,9 @@
 #include "core/surface_distance.h"
 #include "io/shape_model_io.h"
 #include "io/speckle.h"
+#include "tests/support/phantoms.h"
 #include "tests/support/plane_curves.h"
+#include "tests/support/proposal_scores.h"
 
 #include <algorithm>
 #include <chrono>
@@ -46,6 +48,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <string>
 
 using namespace trusmesh;
@@ -108,14 +111,16 @@ void dump_columns(const char* path, int seed, const AssistResult& r, const Assis
 }
 
 
-bool set_difficulty(PhantomOptions& o, const std::string& difficulty) {
-  if (difficulty == "easy") apply_difficulty(o, PhantomDifficulty::Easy);
-  else if (difficulty == "clinical") apply_difficulty(o, PhantomDifficulty::Clinical);
-  else if (difficulty == "hard") apply_difficulty(o, PhantomDifficulty::Hard);
-  else if (difficulty != "none") {
+/// The phantom of a seed: DIFFICULTY's preset ("none": the defaults),
+/// SPACING mm voxels, the mesh at resolution 48, 2 threads. False (with a
+/// message) for an unknown difficulty.
+bool study_phantom(int seed, double spacing, const std::string& difficulty, Phantom* out) {
+  const std::optional<PhantomDifficulty> d = parse_difficulty(difficulty);
+  if (!d && difficulty != "none") {
     std::fprintf(stderr, "assist_study: difficulty '%s' is not none, easy, clinical or hard\n", difficulty.c_str());
     return false;
   }
+  *out = make_phantom(test::test_phantom_options(static_cast<unsigned>(seed), spacing, d));
   return true;
 }
 
@@ -204,13 +209,8 @@ int loop_study(int first_seed, int last_seed, double spacing, const std::string&
   double all_signed = 0;
   double all_visible = 0, all_covered = 0, sum_mean = 0, sum_h = 0, sum_d = 0, worst_mean = 0, worst_h = 0, worst_d = 1;
   for (int seed = first_seed; seed <= last_seed; ++seed) {
-    PhantomOptions o;
-    if (!set_difficulty(o, difficulty)) return 2;
-    o.seed = static_cast<unsigned>(seed);
-    o.spacing_mm = spacing;
-    o.mesh_resolution = 48;
-    o.threads = 2;
-    const Phantom ph = make_phantom(o);
+    Phantom ph;
+    if (!study_phantom(seed, spacing, difficulty, &ph)) return 2;
     Session in = ph.session;
     in.contours.clear();
     in.contours.push_back(ph.session.contours.at(0));
@@ -247,25 +247,8 @@ int loop_study(int first_seed, int last_seed, double spacing, const std::string&
     }
     {
       // Signed in-plane offset of the accepted points from the truth's cut (negative: inside).
-      const MeshSlicer ts(ph.truth);
-      double sum = 0;
-      long cnt = 0;
-      for (const AssistPlane& p : r.planes) {
-        const SlicePlane sp(p.plane.origin, p.e1, p.e2);
-        const vspring::Points loop = ts.loop(p.plane);
-        std::vector<Eigen::Vector2d> l2;
-        for (Eigen::Index k = 0; k < loop.rows(); ++k) l2.push_back(sp.to_plane(loop.row(k).transpose()));
-        if (l2.size() < 3) continue;
-        for (int id : p.accepted_ids)
-          for (const Contour& c : r.session.contours)
-            if (c.id == id)
-              for (const auto& q : c.points) {
-                const Eigen::Vector2d x = sp.to_plane(q);
-                sum += (trusmesh::test::inside(l2, x) ? -1 : 1) * trusmesh::test::to_loop(l2, x);
-                ++cnt;
-              }
-      }
-      all_signed += sum, all_signed_n += cnt;
+      const auto [mean, cnt] = test::signed_offset(r, MeshSlicer(ph.truth));
+      all_signed += mean * cnt, all_signed_n += cnt;
     }
     const Reference ref(ph.truth);
     if (std::getenv("TRUSMESH_ASSIST_ORACLE")) {
@@ -370,13 +353,8 @@ int main(int argc, char** argv) {
   long all_points = 0, all_within = 0, all_hidden = 0;
   double all_visible = 0, all_covered = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
-    PhantomOptions o;
-    if (!set_difficulty(o, difficulty)) return 2;
-    o.seed = static_cast<unsigned>(seed);
-    o.spacing_mm = spacing;
-    o.mesh_resolution = 48;
-    o.threads = 2;
-    const Phantom ph = make_phantom(o);
+    Phantom ph;
+    if (!study_phantom(seed, spacing, difficulty, &ph)) return 2;
     const MeshSlicer slicer(ph.truth);
     const SurfaceDistance dist(ph.truth);
     const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
@@ -395,8 +373,7 @@ int main(int argc, char** argv) {
         BoundaryDetectorOptions opt;
         detector_env(opt);
         const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
-        SliceImage im = sample_slice(ph.volume, plane, grid);
-        reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);
+        const SliceImage im = test::sample_median(ph, plane, grid);
         const BoundaryProposal p = detect_boundary(im, prior, opt, &beam);
         std::vector<Eigen::Vector2d> pts;
         for (const auto& r : p.runs) {
@@ -410,22 +387,9 @@ int main(int argc, char** argv) {
             pts.push_back(r.plane[k]);
           }
         }
-        for (size_t i = 0; i < cut.size(); ++i) {
-          const Eigen::Vector2d u = cut[i], v = cut[(i + 1) % cut.size()];
-          const double L = (v - u).norm();
-          const int n = std::max(1, static_cast<int>(std::ceil(L / 0.5)));
-          for (int k = 0; k < n; ++k) {
-            const Eigen::Vector2d x = u + (k + 0.5) / n * (v - u);
-            const Eigen::Vector3d w = plane.to_world(x);
-            if (!vis.visible(w)) continue;
-            visible += L / n;
-            for (const auto& y : pts)
-              if ((y - x).norm() <= 1.5) {
-                covered += L / n;
-                break;
-              }
-          }
-        }
+        const auto [vis_mm, cov_mm] =
+            test::visible_and_covered(cut, plane, pts, [&](const Eigen::Vector3d& w) { return vis.visible(w); });
+        visible += vis_mm, covered += cov_mm;
       }
     }
     std::printf("%4d  %6ld  %8.1f%%  %5.2f%%  %7.1f%%  %4ld  %11.1f  %11.1f\n", seed, points,

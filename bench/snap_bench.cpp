@@ -24,6 +24,7 @@
 #include "core/mesh_slicer.h"
 #include "core/phantom.h"
 #include "io/speckle.h"
+#include "tests/support/phantoms.h"
 #include "tests/support/plane_curves.h"
 
 #include <benchmark/benchmark.h>
@@ -40,39 +41,9 @@ namespace {
 using namespace trusmesh;
 using namespace trusmesh::test;
 
-
-
-
-
-
 Phantom clinical(unsigned seed, double spacing) {
-  PhantomOptions o;
-  apply_difficulty(o, PhantomDifficulty::Clinical);
-  o.seed = seed;
-  o.spacing_mm = spacing;
-  o.mesh_resolution = 48;
-  o.threads = 2;
-  return make_phantom(o);
+  return make_phantom(test_phantom_options(seed, spacing, PhantomDifficulty::Clinical));
 }
-
-std::vector<SlicePlane> planes(const Phantom& ph) {
-  const Eigen::Vector3d c = ph.metadata.center, a = ph.metadata.probe_axis;
-  std::vector<SlicePlane> out;
-  for (const auto& [o, n] : std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>{
-           {c, a}, {c + 8.0 * a, a}, {c - 8.0 * a, a}, {c, Eigen::Vector3d::UnitX()}, {c, Eigen::Vector3d::UnitY()},
-           {c, Eigen::Vector3d(0.5, 0.2, 1.0)}, {c, Eigen::Vector3d(-0.6, 0.4, 0.7)}})
-    out.push_back(SlicePlane::from_plane(Plane{o, n.normalized()}));
-  return out;
-}
-
-SnapResult snap(const Phantom& ph, const SlicePlane& plane, const std::vector<Eigen::Vector2d>& stroke, bool closed,
-                const SnapOptions& opt = {}) {
-  SliceImage im = sample_slice(ph.volume, plane, snap_grid(stroke, opt));
-  reduce_speckle(SpeckleFilter::median, im.pixels, im.grid.width, im.grid.height, im.grid.spacing);
-  const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
-  return snap_stroke(im, stroke, closed, opt, &beam);
-}
-
 
 /// Stretches [first, last] of loop indices (last may pass the end: wrap)
 /// where visible == want, at least min_mm long (points every 0.4 mm).
@@ -118,7 +89,7 @@ int study(int seeds, double spacing, double sigma, const SnapOptions& opt) {
     long nv = 0, mv = 0, nh = 0, mh = 0, nt = 0, mt = 0;
     double before = 0, after = 0, shift = 0, signed_moved = 0;
     unsigned wseed = 100;
-    for (const SlicePlane& plane : planes(ph)) {
+    for (const SlicePlane& plane : gland_planes(ph)) {
       const std::vector<Eigen::Vector2d> loop = resample_loop(surface_prior(slicer, plane), 0.4);
       const std::vector<Eigen::Vector2d> nn = normals(loop, true);
       std::vector<bool> visible;
@@ -131,7 +102,7 @@ int study(int seeds, double spacing, double sigma, const SnapOptions& opt) {
       for (const auto& [first, last] : stretches(visible, true, 16.0)) {
         const int len = std::min(last - first, 75);
         const int start = first + (last - first - len) / 2;
-        const SnapResult r = snap(ph, plane, stroke_of(start, start + len), false, opt);
+        const SnapResult r = snap_on_phantom(ph, plane, stroke_of(start, start + len), false, opt);
         for (size_t i = 0; i < r.plane.size(); ++i) {
           if (!vis.visible(r.world[i])) continue;
           ++nv, mv += r.moved[i];
@@ -140,7 +111,7 @@ int study(int seeds, double spacing, double sigma, const SnapOptions& opt) {
         }
       }
       for (const auto& [first, last] : stretches(visible, false, 8.0)) {
-        const SnapResult r = snap(ph, plane, stroke_of(first, last), false, opt);
+        const SnapResult r = snap_on_phantom(ph, plane, stroke_of(first, last), false, opt);
         for (size_t i = 0; i < r.plane.size(); ++i) {
           if (vis.visible(r.world[i]) || vis.visible(plane.to_world(r.drawn[i]))) continue;
           ++nh, mh += r.moved[i], shift += (r.plane[i] - r.drawn[i]).norm();
@@ -162,7 +133,7 @@ int study(int seeds, double spacing, double sigma, const SnapOptions& opt) {
         line.push_back(far[i]), ln.push_back(fn[i]);
       }
       if (line.size() >= 62) {
-        const SnapResult r = snap(ph, plane, wobble(line, ln, sigma, 5.0, wseed++), false, opt);
+        const SnapResult r = snap_on_phantom(ph, plane, wobble(line, ln, sigma, 5.0, wseed++), false, opt);
         for (size_t i = 0; i < r.plane.size(); ++i) ++nt, mt += r.moved[i];
       }
     }
@@ -209,19 +180,16 @@ const Setup& setup() {
 // 1: sampling the stroke's grid + median + snap (what a stroke costs).
 void BM_SnapStroke(benchmark::State& state) {
   const Setup& s = setup();
-  const BeamModel beam{s.ph.metadata.probe_origin, s.ph.metadata.probe_axis};
+  const BeamModel beam = beam_of(s.ph);
   const SliceGrid grid = snap_grid(s.stroke);
-  SliceImage pre = sample_slice(s.ph.volume, s.plane, grid);
-  reduce_speckle(SpeckleFilter::median, pre.pixels, grid.width, grid.height, grid.spacing);
+  const SliceImage pre = sample_median(s.ph, s.plane, grid);
   double moved = 0;
   for (auto _ : state) {
     SnapResult r;
     if (state.range(0) == 0) {
       r = snap_stroke(pre, s.stroke, false, {}, &beam);
     } else {
-      SliceImage im = sample_slice(s.ph.volume, s.plane, grid);
-      reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);
-      r = snap_stroke(im, s.stroke, false, {}, &beam);
+      r = snap_stroke(sample_median(s.ph, s.plane, grid), s.stroke, false, {}, &beam);
     }
     moved = r.moved_fraction;
     benchmark::DoNotOptimize(r.plane.data());

@@ -63,17 +63,34 @@ BENCHMARK(BM_Speckle512)
     ->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({3, 0})->Args({1, 1})
     ->Unit(benchmark::kMillisecond);
 
+// The proposal's input: the oblique plane through the centre, the truth's
+// cut inflated by 3 mm as the prior (plane coordinates), the probe's beam
+// (world), the detector's default options.
+struct ProposalInput {
+  SlicePlane plane;
+  std::vector<Eigen::Vector2d> prior;
+  BeamModel beam;
+  BoundaryDetectorOptions opt;
+};
+
+const ProposalInput& proposal_input() {
+  static const ProposalInput in = [] {
+    const Phantom& ph = phantom();
+    const SlicePlane plane =
+        SlicePlane::from_plane(Plane{ph.metadata.center, Eigen::Vector3d(0.5, 0.2, 1.0).normalized()});
+    const MeshSlicer slicer(ph.truth);
+    return ProposalInput{plane, offset_curve(surface_prior(slicer, plane), 3.0),
+                         BeamModel{ph.metadata.probe_origin, ph.metadata.probe_axis}, BoundaryDetectorOptions{}};
+  }();
+  return in;
+}
+
 // One proposal: sample the band's grid at 0.3 mm, speckle-reduce it (arg:
 // the filter as above), detect with the probe's beam.
 void BM_ProposeOnPlane(benchmark::State& state) {
   const Phantom& ph = phantom();
   const SpeckleFilter f = speckle_filters()[static_cast<size_t>(state.range(0))];
-  const SlicePlane plane =
-      SlicePlane::from_plane(Plane{ph.metadata.center, Eigen::Vector3d(0.5, 0.2, 1.0).normalized()});
-  static const MeshSlicer slicer(ph.truth);
-  const std::vector<Eigen::Vector2d> prior = offset_curve(surface_prior(slicer, plane), 3.0);
-  const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
-  const BoundaryDetectorOptions opt;
+  const auto& [plane, prior, beam, opt] = proposal_input();
   double runs = 0, length = 0, pixels = 0;
   for (auto _ : state) {
     const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
@@ -96,12 +113,7 @@ BENCHMARK(BM_ProposeOnPlane)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMilliseco
 // Detection alone on an already sampled and filtered image.
 void BM_DetectOnly(benchmark::State& state) {
   const Phantom& ph = phantom();
-  const SlicePlane plane =
-      SlicePlane::from_plane(Plane{ph.metadata.center, Eigen::Vector3d(0.5, 0.2, 1.0).normalized()});
-  static const MeshSlicer slicer(ph.truth);
-  const std::vector<Eigen::Vector2d> prior = offset_curve(surface_prior(slicer, plane), 3.0);
-  const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
-  const BoundaryDetectorOptions opt;
+  const auto& [plane, prior, beam, opt] = proposal_input();
   const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
   SliceImage im = sample_slice(ph.volume, plane, grid);
   reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);

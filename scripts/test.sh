@@ -14,8 +14,13 @@ cd "$BUILD_DIR"
 status=0
 ctest --output-on-failure -j "${JOBS:-$(nproc)}" -LE gui || status=$?
 t_tests=$(date +%s)
+# GUI tests in parallel: each studio test program starts an X server of its
+# own (TRUSMESH_TEST_XVFB=1, tests/support/private_display.h), as windows of
+# two programs on one display take each other's input focus; xvfb-run's
+# display is for the others (VTK offscreen pictures). GUI_JOBS=1: one at a time.
 if ctest -N -L gui | grep -q "Total Tests: [1-9]"; then
-  LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s "-screen 0 1920x1200x24" ctest --output-on-failure -L gui || status=$?
+  LIBGL_ALWAYS_SOFTWARE=1 TRUSMESH_TEST_XVFB=1 xvfb-run -a -s "-screen 0 1920x1200x24" \
+    ctest --output-on-failure -L gui -j "${GUI_JOBS:-${JOBS:-$(nproc)}}" || status=$?
 fi
 t_gui=$(date +%s)
 cd "$OLDPWD"  # back to the checkout

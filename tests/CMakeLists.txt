@@ -130,7 +130,7 @@ if(TARGET trusmesh_studio)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
   # tests/support: the studio fixture (test volumes, waits, mouse/key helpers,
   # the window) and the one main() of the GUI tests (QApplication, this run's folder).
-  add_library(trusmesh_gui_test_support STATIC support/studio_fixture.cpp support/gui_test_main.cpp)
+  add_library(trusmesh_gui_test_support STATIC support/studio_fixture.cpp support/gui_test_main.cpp support/private_display.cpp)
   target_link_libraries(trusmesh_gui_test_support PUBLIC trusmesh_studio trusmesh_io Qt5::Test GTest::gtest)
   # trusmesh_gui_test(NAME SOURCES a.cpp LIBS x y): label gui, main() from tests/support.
   function(trusmesh_gui_test name)

@@ -17,6 +17,9 @@
 #include "core/phantom_visibility.h"
 #include "io/shape_model_io.h"
 #include "io/speckle.h"
+#include "tests/support/phantoms.h"
+#include "tests/support/proposal_scores.h"
+#include "tests/support/plane_curves.h"
 #include "vspring/errors.h"
 
 #include <gtest/gtest.h>
@@ -35,20 +38,7 @@ using namespace trusmesh;
 namespace {
 
 /// The clinical phantom at 0.6 mm for a seed, built once per seed.
-const Phantom& phantom(unsigned seed) {
-  static std::map<unsigned, Phantom> cache;
-  auto it = cache.find(seed);
-  if (it == cache.end()) {
-    PhantomOptions o;
-    apply_difficulty(o, PhantomDifficulty::Clinical);
-    o.seed = seed;
-    o.spacing_mm = 0.6;
-    o.mesh_resolution = 48;
-    o.threads = 2;
-    it = cache.emplace(seed, make_phantom(o)).first;
-  }
-  return it->second;
-}
+const Phantom& phantom(unsigned seed) { return trusmesh::test::cached_phantom(seed, 0.6, PhantomDifficulty::Clinical); }
 
 /// The demo session's first contour and the first one on a plane at least
 /// 45 degrees from its plane: two hand-drawn partial contours on two planes.
@@ -70,7 +60,7 @@ Session two_hand_contours(const Phantom& ph) {
 AssistOptions options_for(const Phantom& ph, int planes) {
   AssistOptions o;
   o.planes = planes;
-  o.beam = BeamModel{ph.metadata.probe_origin, ph.metadata.probe_axis};
+  o.beam = trusmesh::test::beam_of(ph);
   o.fit.prior = io::shipped_prior();  // from 2 partial contours the fit needs the shape prior (docs/assist.md)
   o.filter = [](std::vector<float>& px, const SliceGrid& g) {
     reduce_speckle(SpeckleFilter::median, px, g.width, g.height, g.spacing);
@@ -176,40 +166,6 @@ TEST(Assist, AcceptedPointsLieOnTheVisibleBoundary) {
               100.0 * within / points, 100.0 * hidden / points, 100 * covered / std::max(1e-9, visible));
 }
 
-/// Mean signed in-plane offset (mm, negative: inside) of the accepted points
-/// from the truth's cut on their plane, and how many points.
-std::pair<double, long> signed_offset(const AssistResult& r, const vspring::TriMesh& truth) {
-  const MeshSlicer slicer(truth);
-  double sum = 0;
-  long n = 0;
-  for (const AssistPlane& p : r.planes) {
-    const SlicePlane sp(p.plane.origin, p.e1, p.e2);
-    const vspring::Points loop = slicer.loop(p.plane);
-    std::vector<Eigen::Vector2d> cut;
-    for (Eigen::Index k = 0; k < loop.rows(); ++k) cut.push_back(sp.to_plane(loop.row(k).transpose()));
-    if (cut.size() < 3) continue;
-    for (int id : p.accepted_ids)
-      for (const Contour& c : r.session.contours)
-        if (c.id == id)
-          for (const Eigen::Vector3d& w : c.points) {
-            const Eigen::Vector2d x = sp.to_plane(w);
-            double d = 1e18;
-            bool in = false;
-            for (size_t i = 0, j = cut.size() - 1; i < cut.size(); j = i++) {
-              const Eigen::Vector2d a = cut[j], ab = cut[i] - cut[j];
-              const double t = std::clamp((x - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
-              d = std::min(d, (a + t * ab - x).norm());
-              if ((cut[i].y() > x.y()) != (cut[j].y() > x.y()) &&
-                  x.x() < (cut[j].x() - cut[i].x()) * (x.y() - cut[i].y()) / (cut[j].y() - cut[i].y()) + cut[i].x())
-                in = !in;
-            }
-            sum += in ? -d : d;
-            ++n;
-          }
-  }
-  return {n ? sum / n : 0.0, n};
-}
-
 // The end-to-end target of issue 12 (docs/assist.md, "The end-to-end
 // target"): 2 hand contours + 8 assisted planes on three seeds. With the
 // loop's detector settings (assist_detector_options) the accepted points sit
@@ -230,8 +186,8 @@ TEST(Assist, EndToEndFromTwoHandContoursAndEightPlanes) {
     const AssistResult d = run_assist(ph.volume, in, o);
     const Evaluation e = ref.evaluate(vspring::triangulate(r.final_fit.mesh));
     const Evaluation f = ref.evaluate(vspring::triangulate(d.final_fit.mesh));
-    const auto [off, n] = signed_offset(r, ph.truth);
-    const auto [off_old, n_old] = signed_offset(d, ph.truth);
+    const auto [off, n] = trusmesh::test::signed_offset(r, MeshSlicer(ph.truth));
+    const auto [off_old, n_old] = trusmesh::test::signed_offset(d, MeshSlicer(ph.truth));
     ASSERT_GT(n, 300) << "seed " << seed;
     ASSERT_GT(n_old, 100) << "seed " << seed;
     const PhantomVisibility vis(ph.metadata);

@@ -15,6 +15,8 @@
 #include "core/phantom_visibility.h"
 #include "core/surface_distance.h"
 #include "io/speckle.h"
+#include "tests/support/phantoms.h"
+#include "tests/support/proposal_scores.h"
 #include "tests/support/plane_curves.h"
 
 #include <gtest/gtest.h>
@@ -37,6 +39,12 @@ constexpr double kDeg = kPi / 180.0;
 
 constexpr double kRadius = 15.0;  // mm, the disc's boundary (the ring's centre)
 
+/// The direction of plane point p from the origin, degrees in [0, 360).
+double direction_deg(const Eigen::Vector2d& p) {
+  const double a = std::atan2(p.y(), p.x()) / kDeg;
+  return a < 0 ? a + 360 : a;
+}
+
 /// A 60 x 60 mm image at 0.25 mm centred on the plane's origin: a dark disc
 /// (60) of radius 15 mm, a bright ring (+150, Gaussian sigma 0.5 mm) on its
 /// edge, tissue (130) outside, multiplicative speckle (fixed seed). Within
@@ -54,8 +62,7 @@ SliceImage drawn_image(double shadow_from = 0, double shadow_to = 0, unsigned se
     for (int i = 0; i < im.grid.width; ++i) {
       const Eigen::Vector2d p = im.grid.point(i, j);
       const double r = p.norm();
-      double a = std::atan2(p.y(), p.x()) / kDeg;
-      if (a < 0) a += 360;
+      const double a = direction_deg(p);
       double v = (r < kRadius ? 60.0 : 130.0) + 150.0 * std::exp(-0.5 * std::pow((r - kRadius) / 0.5, 2));
       if (a > shadow_from && a < shadow_to && r > 8.0) v *= 0.15;
       im.pixels[static_cast<size_t>(j) * im.grid.width + i] = static_cast<float>(v * speckle(rng));
@@ -78,8 +85,7 @@ SliceImage faded_image(double fade_from, double fade_to, unsigned seed = 3) {
     for (int i = 0; i < im.grid.width; ++i) {
       const Eigen::Vector2d p = im.grid.point(i, j);
       const double r = p.norm();
-      double a = std::atan2(p.y(), p.x()) / kDeg;
-      if (a < 0) a += 360;
+      const double a = direction_deg(p);
       if (!(a > fade_from && a < fade_to)) continue;
       const double t = std::clamp((r - kRadius - 5.0) / 6.0, 0.0, 1.0);
       const double v = 60.0 + 70.0 * t * t * (3 - 2 * t);
@@ -97,34 +103,15 @@ std::vector<Eigen::Vector2d> circle(double r, int n = 96, Eigen::Vector2d c = Ei
 
 // --- the phantom ------------------------------------------------------------
 
-const Phantom& phantom() {
-  static const Phantom ph = [] {
-    PhantomOptions o;
-    o.seed = 3;
-    o.spacing_mm = 0.5;
-    o.mesh_resolution = 48;
-    o.threads = 2;
-    return make_phantom(o);
-  }();
-  return ph;
-}
+/// The phantom at its default difficulty (no preset), seed 3, 0.5 mm voxels.
+const Phantom& phantom() { return trusmesh::test::cached_phantom(3, 0.5); }
 
-/// Planes through the gland: axial, sagittal and coronal-like ones through
-/// its centre, two oblique ones, and two axial ones off-centre (world).
+/// Planes through the gland (tests/support/phantoms.h) in this test's order:
+/// through the centre across the probe axis, sagittal, coronal-like, the two
+/// oblique ones; then the off-centre ones towards the base and the apex.
 std::vector<SlicePlane> test_planes(const Phantom& ph) {
-  const Eigen::Vector3d c = ph.metadata.center, a = ph.metadata.probe_axis;
-  std::vector<SlicePlane> planes;
-  auto add = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& normal) {
-    planes.push_back(SlicePlane::from_plane(Plane{origin, normal.normalized()}));
-  };
-  add(c, a);                                            // transverse (across the probe axis)
-  add(c, Eigen::Vector3d::UnitX());                     // sagittal
-  add(c, Eigen::Vector3d::UnitY());                     // coronal
-  add(c, Eigen::Vector3d(0.5, 0.2, 1.0));               // oblique
-  add(c, Eigen::Vector3d(-0.6, 0.4, 0.7));              // oblique
-  add(c + 8.0 * a, a);                                  // transverse, towards the base
-  add(c - 8.0 * a, a);                                  // transverse, towards the apex
-  return planes;
+  const std::vector<SlicePlane> p = trusmesh::test::gland_planes(ph);
+  return {p[0], p[3], p[4], p[5], p[6], p[1], p[2]};
 }
 
 /// Where the phantom's boundary cannot be made out (faded sectors,
@@ -166,31 +153,17 @@ void score_plane(const BoundaryProposal& prop, const SlicePlane& plane, const st
       pts.push_back(run.plane[k]);
     }
   }
-  for (size_t i = 0; i < cut.size(); ++i) {
-    const Eigen::Vector2d p = cut[i], q = cut[(i + 1) % cut.size()];
-    const double L = (q - p).norm();
-    const int n = std::max(1, static_cast<int>(std::ceil(L / 0.5)));
-    for (int k = 0; k < n; ++k) {
-      const Eigen::Vector2d x = p + (k + 0.5) / n * (q - p);
-      const Eigen::Vector3d w = plane.to_world(x);
-      if (hidden(ph, w)) continue;  // outside the fan too
-      s.visible_mm += L / n;
-      for (const auto& y : pts)
-        if ((y - x).norm() <= 1.5) {
-          s.covered_mm += L / n;
-          break;
-        }
-    }
-  }
+  const auto [visible, covered] =
+      trusmesh::test::visible_and_covered(cut, plane, pts, [&](const Eigen::Vector3d& w) { return !hidden(ph, w); });
+  s.visible_mm += visible;  // outside the fan counts as hidden too
+  s.covered_mm += covered;
 }
 
 /// Samples, speckle-reduces (median) and detects on one plane.
 BoundaryProposal propose(const Phantom& ph, const SlicePlane& plane, const std::vector<Eigen::Vector2d>& prior,
                          const BoundaryDetectorOptions& opt = {}, bool with_beam = true) {
-  const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
-  SliceImage im = sample_slice(ph.volume, plane, grid);
-  reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);
-  const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
+  const SliceImage im = trusmesh::test::sample_median(ph, plane, grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3));
+  const BeamModel beam = trusmesh::test::beam_of(ph);
   return detect_boundary(im, prior, opt, with_beam ? &beam : nullptr);
 }
 
@@ -234,8 +207,7 @@ TEST(BoundaryDetector, DrawnShadowIsRefused) {
     len += run.length_mm;
     EXPECT_GE(run.length_mm, 8.0);
     for (const auto& q : run.plane) {
-      double a = std::atan2(q.y(), q.x()) / kDeg;
-      if (a < 0) a += 360;
+      const double a = direction_deg(q);
       ++n;
       if (a > 62 && a < 128) ++in_shadow;
       EXPECT_LT(std::abs(q.norm() - kRadius), 0.5);
@@ -270,8 +242,7 @@ TEST(BoundaryDetector, DrawnFadeIsRefusedAsARamp) {
       for (const auto& run : p.runs) {
         *len += run.length_mm;
         for (const auto& q : run.plane) {
-          double a = std::atan2(q.y(), q.x()) / kDeg;
-          if (a < 0) a += 360;
+          const double a = direction_deg(q);
           const double e = std::abs(q.norm() - kRadius);
           if (a > 62 && a < 198) ++in;
           else if (a > 50 && a < 210) *worst_near = std::max(*worst_near, e);
@@ -290,8 +261,7 @@ TEST(BoundaryDetector, DrawnFadeIsRefusedAsARamp) {
     std::vector<double> sharp, ramp;
     for (size_t c = 0; c < p.trace.point.size(); ++c) {
       const Eigen::Vector2d& q = p.trace.point[c];
-      double a = std::atan2(q.y(), q.x()) / kDeg;
-      if (a < 0) a += 360;
+      const double a = direction_deg(q);
       if (a > 80 && a < 180 && q.norm() > kRadius + 3) ramp.push_back(p.trace.step_ratio[c]);
       else if ((a < 50 || a > 210) && std::abs(q.norm() - kRadius) < 0.5) sharp.push_back(p.trace.step_ratio[c]);
     }
@@ -418,13 +388,7 @@ TEST(BoundaryDetectorPhantom, ThreeClicksOnTheBoundaryAtClinicalOverSeeds) {
   Score total, total_off;
   long hidden_far = 0, hidden_far_off = 0;  // hidden points > 2 mm from the true surface
   for (unsigned seed : {1u, 2u, 3u, 4u, 5u}) {
-    PhantomOptions o;
-    apply_difficulty(o, PhantomDifficulty::Clinical);
-    o.seed = seed;
-    o.spacing_mm = 0.5;
-    o.mesh_resolution = 48;
-    o.threads = 2;
-    const Phantom ph = make_phantom(o);
+    const Phantom ph = make_phantom(trusmesh::test::test_phantom_options(seed, 0.5, PhantomDifficulty::Clinical));
     const MeshSlicer slicer(ph.truth);
     const SurfaceDistance dist(ph.truth);
     const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
@@ -435,10 +399,8 @@ TEST(BoundaryDetectorPhantom, ThreeClicksOnTheBoundaryAtClinicalOverSeeds) {
       ASSERT_GE(cut.size(), 20u);
       const std::vector<Eigen::Vector2d> prior = clicks_prior(three_points(cut));
       for (const auto& q : cut) worst_off = std::max(worst_off, trusmesh::test::to_loop(prior, q));
-      const SliceGrid grid = grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3);
-      SliceImage im = sample_slice(ph.volume, plane, grid);
-      reduce_speckle(SpeckleFilter::median, im.pixels, grid.width, grid.height, grid.spacing);
-      const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
+      const SliceImage im = trusmesh::test::sample_median(ph, plane, grid_around(prior, opt.band_mm + opt.window_mm + 1.0, 0.3));
+      const BeamModel beam = trusmesh::test::beam_of(ph);
       const BoundaryProposal p = detect_boundary(im, prior, opt, &beam);
       for (const auto& run : p.runs) {
         s.shortest_run = std::min(s.shortest_run, run.length_mm);

@@ -17,6 +17,7 @@
 #include "core/phantom.h"
 #include "core/surface_distance.h"
 #include "io/speckle.h"
+#include "tests/support/phantoms.h"
 #include "tests/support/plane_curves.h"
 
 #include <gtest/gtest.h>
@@ -32,11 +33,6 @@ using namespace trusmesh::test;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-
-
-
-
 
 /// The largest change of the pull's displacement (plane - drawn) per mm
 /// along the stroke: a step shows as a large value.
@@ -90,49 +86,11 @@ std::vector<Eigen::Vector2d> arc(double r, double a0, double a1, double step = 0
 
 // --- the phantom ----------------------------------------------------------------
 
-const Phantom& phantom() {
-  static const Phantom ph = [] {
-    PhantomOptions o;
-    apply_difficulty(o, PhantomDifficulty::Clinical);
-    o.seed = 4;
-    o.spacing_mm = 0.55;
-    o.mesh_resolution = 48;
-    o.threads = 2;
-    return make_phantom(o);
-  }();
-  return ph;
-}
+const Phantom& phantom() { return cached_phantom(4, 0.55, PhantomDifficulty::Clinical); }
 
 const PhantomVisibility& visibility() {
   static const PhantomVisibility v(phantom().shape, phantom().scene, phantom().options);
   return v;
-}
-
-/// Planes through the gland (world): across the probe axis at the centre and
-/// 8 mm either way, sagittal, coronal-like, two oblique.
-std::vector<SlicePlane> test_planes(const Phantom& ph) {
-  const Eigen::Vector3d c = ph.metadata.center, a = ph.metadata.probe_axis;
-  std::vector<SlicePlane> planes;
-  auto add = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& normal) {
-    planes.push_back(SlicePlane::from_plane(Plane{origin, normal.normalized()}));
-  };
-  add(c, a);
-  add(c + 8.0 * a, a);
-  add(c - 8.0 * a, a);
-  add(c, Eigen::Vector3d::UnitX());
-  add(c, Eigen::Vector3d::UnitY());
-  add(c, Eigen::Vector3d(0.5, 0.2, 1.0));
-  add(c, Eigen::Vector3d(-0.6, 0.4, 0.7));
-  return planes;
-}
-
-/// Samples the stroke's grid, median speckle reduction, snaps with the beam.
-SnapResult snap(const Phantom& ph, const SlicePlane& plane, const std::vector<Eigen::Vector2d>& stroke, bool closed,
-                const SnapOptions& opt = {}) {
-  SliceImage im = sample_slice(ph.volume, plane, snap_grid(stroke, opt));
-  reduce_speckle(SpeckleFilter::median, im.pixels, im.grid.width, im.grid.height, im.grid.spacing);
-  const BeamModel beam{ph.metadata.probe_origin, ph.metadata.probe_axis};
-  return snap_stroke(im, stroke, closed, opt, &beam);
 }
 
 /// Tissue with no edge near p (world): in the fan by 4 mm, 6 mm or more
@@ -160,7 +118,7 @@ std::vector<Cut> cuts() {
   const Phantom& ph = phantom();
   const MeshSlicer slicer(ph.truth);
   std::vector<Cut> out;
-  for (const SlicePlane& plane : test_planes(ph)) {
+  for (const SlicePlane& plane : gland_planes(ph)) {
     Cut c;
     c.plane = plane;
     c.loop = resample_loop(surface_prior(slicer, plane), 0.4);
@@ -225,6 +183,16 @@ struct Tally {
                 err_part / std::max(1L, points - full - none));
   }
   double signed_full = 0;
+  /// Point i of r against the truth's cut `loop`: the distances drawn and
+  /// snapped, the shift, whether it moved.
+  void count(const SnapResult& r, size_t i, const std::vector<Eigen::Vector2d>& loop) {
+    ++points;
+    before += to_loop(loop, r.drawn[i]);
+    after += to_loop(loop, r.plane[i]);
+    const double sh = (r.plane[i] - r.drawn[i]).norm();
+    shift += sh, worst_shift = std::max(worst_shift, sh);
+    moved += r.moved[i];
+  }
   void add(const SnapResult& r, size_t i, double err, double sgn = 0) {
     if (r.weight[i] >= 1) ++full, err_full += err, signed_full += sgn;
     else if (r.weight[i] <= 0) ++none, err_none += err;
@@ -358,19 +326,14 @@ void hand_strokes_on_visible_stretches_end_up_on_the_boundary() {
       const int start = first + (last0 - first - len) / 2;
       const std::vector<Eigen::Vector2d> stroke = hand_stroke(c, start, start + len, seed, seed % 2 == 1);
       ++seed, ++strokes;
-      const SnapResult r = snap(ph, c.plane, stroke, false);
+      const SnapResult r = snap_on_phantom(ph, c.plane, stroke, false);
       worst_slope = std::max(worst_slope, max_displacement_slope(r));
       for (size_t i = 0; i < r.plane.size(); ++i) {
         const bool v = visibility().visible(r.world[i]);
         Tally& t = v ? vis : hid;
-        ++t.points;
-        t.before += to_loop(c.loop, r.drawn[i]);
-        t.after += to_loop(c.loop, r.plane[i]);
+        t.count(r, i, c.loop);
         t.add(r, i, to_loop(c.loop, r.plane[i]), (inside(c.loop, r.plane[i]) ? -1 : 1) * to_loop(c.loop, r.plane[i]));
         t.after3d += dist.distance(r.world[i]);
-        const double sh = (r.plane[i] - r.drawn[i]).norm();
-        t.shift += sh, t.worst_shift = std::max(t.worst_shift, sh);
-        t.moved += r.moved[i];
       }
     }
   }
@@ -394,15 +357,10 @@ void where_the_boundary_is_invisible_strokes_stay_as_drawn() {
     for (const auto& [first, last] : stretches(c, false, 8.0, 0.0)) {
       const std::vector<Eigen::Vector2d> stroke = hand_stroke(c, first, last, seed, seed % 2 == 1);
       ++seed, ++strokes;
-      const SnapResult r = snap(ph, c.plane, stroke, false);
+      const SnapResult r = snap_on_phantom(ph, c.plane, stroke, false);
       for (size_t i = 0; i < r.plane.size(); ++i) {
         if (visibility().visible(r.world[i]) || visibility().visible(c.plane.to_world(r.drawn[i]))) continue;
-        ++hid.points;
-        const double sh = (r.plane[i] - r.drawn[i]).norm();
-        hid.shift += sh, hid.worst_shift = std::max(hid.worst_shift, sh);
-        hid.moved += r.moved[i];
-        hid.before += to_loop(c.loop, r.drawn[i]);
-        hid.after += to_loop(c.loop, r.plane[i]);
+        hid.count(r, i, c.loop);
       }
     }
   std::printf("%d strokes over invisible stretches\n", strokes);
@@ -421,16 +379,10 @@ void closed_hand_loop_snaps_where_visible_only() {
   for (size_t k : {0u, 5u}) {
     const Cut& c = all[k];
     const std::vector<Eigen::Vector2d> stroke = wobble(c.loop, normals(c.loop, true), 1.0, 5.0, seed++);
-    const SnapResult r = snap(ph, c.plane, stroke, true);
+    const SnapResult r = snap_on_phantom(ph, c.plane, stroke, true);
     for (size_t i = 0; i < r.plane.size(); ++i) {
       const bool v = visibility().visible(r.world[i]);
-      Tally& t = v ? vis : hid;
-      ++t.points;
-      t.before += to_loop(c.loop, r.drawn[i]);
-      t.after += to_loop(c.loop, r.plane[i]);
-      const double sh = (r.plane[i] - r.drawn[i]).norm();
-      t.shift += sh, t.worst_shift = std::max(t.worst_shift, sh);
-      t.moved += r.moved[i];
+      (v ? vis : hid).count(r, i, c.loop);
     }
   }
   vis.print("closed, visible");
@@ -458,7 +410,7 @@ void stroke_over_tissue_far_from_the_boundary_stays_as_drawn() {
       line.push_back(far[i]), nn.push_back(normal[i]);
     }
     if (line.size() < 62) continue;
-    const SnapResult r = snap(ph, c.plane, wobble(line, nn, 1.0, 5.0, seed++), false);
+    const SnapResult r = snap_on_phantom(ph, c.plane, wobble(line, nn, 1.0, 5.0, seed++), false);
     for (size_t i = 0; i < r.plane.size(); ++i) {
       ++points;
       moved += r.moved[i];
@@ -476,7 +428,7 @@ void deterministic() {
   const Phantom& ph = phantom();
   const Cut c = cuts()[3];
   const std::vector<Eigen::Vector2d> stroke = hand_stroke(c, 10, 80, 9, false);
-  const SnapResult a = snap(ph, c.plane, stroke, false), b = snap(ph, c.plane, stroke, false);
+  const SnapResult a = snap_on_phantom(ph, c.plane, stroke, false), b = snap_on_phantom(ph, c.plane, stroke, false);
   EXPECT_EQ(a.plane, b.plane);
   EXPECT_EQ(a.confidence, b.confidence);
   EXPECT_EQ(a.moved, b.moved);

@@ -28,10 +28,7 @@
 #include <vector>
 
 using namespace trusmesh;
-using trusmesh::testing::CliResult;
-using trusmesh::testing::expect_bad_input;
-using trusmesh::testing::repo_file;
-using trusmesh::testing::sh_quote;
+using namespace trusmesh::testing;  // tests/support
 
 namespace {
 

@@ -50,17 +50,12 @@ using namespace trusmesh::studio;
 
 namespace {
 
-using trusmesh::testing::key;
-using trusmesh::testing::run_path;
-using trusmesh::testing::settle;
-using trusmesh::testing::wait_loaded;
+using namespace trusmesh::testing;  // tests/support
 
 // The phantom, made once per run: its volume and its demo session (with the
 // "phantom" metadata, hence the beam) as files, and its true surface.
-struct PhantomFiles {
-  std::string session;  // run_path: the session naming the volume beside it
-  std::string empty;    // the same without contours (the metadata, hence the beam, kept)
-  std::string image;
+struct PhantomFiles : PhantomSessionFiles {  // "assist-phantom": the session naming the volume beside it
+  std::string empty;  // the same without contours (the metadata, hence the beam, kept)
   std::unique_ptr<SurfaceDistance> truth;
   std::unique_ptr<MeshSlicer> slicer;  // of the truth
   PhantomMetadata metadata;
@@ -73,13 +68,8 @@ const PhantomFiles& phantom_files() {
     o.threads = 2;
     Phantom p = make_phantom(o);
     PhantomFiles f;
-    f.image = run_path("assist-phantom.mha").toStdString();
-    f.session = run_path("assist-phantom-session.json").toStdString();
-    io::write_image(f.image, p.volume);
-    Session s = p.session;
-    io::set_phantom_metadata(s, p.metadata);  // as `trusmesh phantom` writes it: the probe's beam
-    s.image = ImageRef{"assist-phantom.mha", io::sha256_file(f.image), {}};
-    io::write_session(f.session, s);
+    static_cast<PhantomSessionFiles&>(f) = write_phantom_session(p, "assist-phantom");
+    Session s = f.written;
     f.empty = run_path("assist-phantom-empty.json").toStdString();
     s.contours.clear();
     io::write_session(f.empty, s);

@@ -73,18 +73,7 @@ using namespace trusmesh::studio;
 
 namespace {
 
-using trusmesh::testing::key;
-using trusmesh::testing::mouse;
-using trusmesh::testing::run_path;
-using trusmesh::testing::settle;
-using trusmesh::testing::wait_loaded;
-
-// The default test volume (tests/support/studio_fixture.h, as in studio_gui_test):
-// a tilted direction matrix, anisotropic spacing and a non-zero origin.
-const std::string& test_volume_path() {
-  static const std::string path = trusmesh::testing::test_volume_file("fit-test-volume.mha");
-  return path;
-}
+using namespace trusmesh::testing;  // tests/support
 
 double panel_number(const QLabel* l) { return l->text().split(' ').front().toDouble(); }
 

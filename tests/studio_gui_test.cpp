@@ -37,20 +37,7 @@ using namespace trusmesh::studio;
 
 namespace {
 
-using trusmesh::testing::drag;
-using trusmesh::testing::key;
-using trusmesh::testing::mouse;
-using trusmesh::testing::run_path;
-using trusmesh::testing::settle;
-using trusmesh::testing::wait_loaded;
-using trusmesh::testing::wheel;
-
-// The default test volume (tests/support/studio_fixture.h): structure at
-// every scale, a tilted direction matrix, anisotropic spacing and a non-zero origin.
-const std::string& test_volume_path() {
-  static const std::string path = trusmesh::testing::test_volume_file("test-volume.mha");
-  return path;
-}
+using namespace trusmesh::testing;  // tests/support
 
 class Studio : public trusmesh::testing::StudioTest {
  protected:

@@ -31,6 +31,7 @@
 #include "io/phantom_metadata_json.h"
 #include "io/session_json.h"
 #include "io/speckle.h"
+#include "support/phantoms.h"
 #include "support/plane_curves.h"
 #include "support/studio_fixture.h"
 
@@ -58,15 +59,9 @@ using namespace trusmesh::studio;
 
 namespace {
 
-using trusmesh::testing::key;
-using trusmesh::testing::mouse;
-using trusmesh::testing::run_path;
-using trusmesh::testing::settle;
-using trusmesh::testing::wait_loaded;
+using namespace trusmesh::testing;  // tests/support
 
-struct PhantomFiles {
-  std::string session;  // run_path: the session naming the volume beside it
-  std::string image;
+struct PhantomFiles : PhantomSessionFiles {  // "snap-phantom": the session naming the volume beside it
   Phantom phantom;
   std::unique_ptr<SurfaceDistance> truth;
   std::unique_ptr<PhantomVisibility> visibility;
@@ -75,20 +70,8 @@ struct PhantomFiles {
 const PhantomFiles& phantom_files() {
   static const PhantomFiles* files = [] {
     auto* f = new PhantomFiles;
-    PhantomOptions o;
-    apply_difficulty(o, PhantomDifficulty::Clinical);
-    o.seed = 4;
-    o.spacing_mm = 0.55;
-    o.mesh_resolution = 48;
-    o.threads = 2;
-    f->phantom = make_phantom(o);
-    f->image = run_path("snap-phantom.mha").toStdString();
-    f->session = run_path("snap-phantom-session.json").toStdString();
-    io::write_image(f->image, f->phantom.volume);
-    Session s = f->phantom.session;
-    io::set_phantom_metadata(s, f->phantom.metadata);  // as `trusmesh phantom` writes it: the probe's beam
-    s.image = ImageRef{"snap-phantom.mha", io::sha256_file(f->image), {}};
-    io::write_session(f->session, s);
+    f->phantom = make_phantom(test::test_phantom_options(4, 0.55, PhantomDifficulty::Clinical));
+    static_cast<PhantomSessionFiles&>(*f) = write_phantom_session(f->phantom, "snap-phantom");
     f->truth = std::make_unique<SurfaceDistance>(f->phantom.truth);
     f->visibility = std::make_unique<PhantomVisibility>(f->phantom.shape, f->phantom.scene, f->phantom.options);
     return f;

@@ -50,12 +50,7 @@ using Rgb = std::array<double, 3>;
 
 namespace {
 
-using trusmesh::testing::drag;
-using trusmesh::testing::key;
-using trusmesh::testing::mouse;
-using trusmesh::testing::run_path;
-using trusmesh::testing::settle;
-using trusmesh::testing::wait_loaded;
+using namespace trusmesh::testing;  // tests/support
 
 // A tilted, anisotropic volume with structure at every scale.
 std::string volume_path(int n) {

@@ -260,11 +260,8 @@ int run_assist_command(const AssistArgs& a) {
       }
     }
     if (eval) {
-      fin["mean_mm"] = eval->symmetric.mean;
-      fin["hausdorff_mm"] = eval->symmetric.max;
-      fin["dice"] = std::isfinite(eval->dice) ? ojson(eval->dice) : ojson(nullptr);
-      fin["volume_truth_ml"] = eval->volume_truth_ml;
-      fin["volume_mesh_ml"] = eval->volume_mesh_ml;
+      const ojson scores = evaluation_json(*eval);  // as `trusmesh eval --json`
+      for (auto it = scores.begin(); it != scores.end(); ++it) fin[it.key()] = it.value();
     }
     j["final"] = fin;
     j["cancelled"] = r.cancelled;

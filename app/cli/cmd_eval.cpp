@@ -22,19 +22,6 @@
 namespace trusmesh::cli {
 namespace {
 
-nlohmann::ordered_json stats_json(const DistanceStats& s) {
-  nlohmann::ordered_json j;
-  j["mean_mm"] = s.mean;
-  j["rms_mm"] = s.rms;
-  j["p25_mm"] = s.p25;
-  j["p50_mm"] = s.p50;
-  j["p75_mm"] = s.p75;
-  j["p95_mm"] = s.p95;
-  j["hausdorff_mm"] = s.max;
-  j["samples"] = s.samples;
-  return j;
-}
-
 void print_stats(const char* label, const DistanceStats& s) {
   std::printf("%-14s mean %.3f mm, rms %.3f, p25 %.3f, p50 %.3f, p75 %.3f, p95 %.3f, max %.3f (%ld samples)\n", label, s.mean,
               s.rms, s.p25, s.p50, s.p75, s.p95, s.max, s.samples);
@@ -71,12 +58,8 @@ Command add_eval_command(CLI::App& parent) {
               nlohmann::ordered_json j;
               j["truth"] = a->truth;
               j["mesh"] = a->mesh;
-              const nlohmann::ordered_json sym = stats_json(e.symmetric);
-              for (auto it = sym.begin(); it != sym.end(); ++it) j[it.key()] = it.value();
-              j["dice"] = have_dice ? nlohmann::ordered_json(e.dice) : nlohmann::ordered_json(nullptr);
-              j["volume_truth_ml"] = e.volume_truth_ml;
-              j["volume_mesh_ml"] = e.volume_mesh_ml;
-              j["volume_diff_pct"] = e.volume_diff_pct;
+              const nlohmann::ordered_json scores = evaluation_json(e);
+              for (auto it = scores.begin(); it != scores.end(); ++it) j[it.key()] = it.value();
               j["truth_to_mesh"] = stats_json(e.truth_to_mesh);
               j["mesh_to_truth"] = stats_json(e.mesh_to_truth);
               j["truth_closed"] = e.truth_closed;

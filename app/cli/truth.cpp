@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 
 namespace trusmesh::cli {
@@ -28,6 +29,28 @@ vspring::TriMesh read_truth(const std::string& path, double label_sigma_mm, bool
                                   std::to_string(s.nonmanifold_edges) + " non-manifold edges)");
   if (!(s.area_mm2 > 0)) throw io::FileError(path, "the surface has no area");
   return m;
+}
+
+nlohmann::ordered_json stats_json(const DistanceStats& s) {
+  nlohmann::ordered_json j;
+  j["mean_mm"] = s.mean;
+  j["rms_mm"] = s.rms;
+  j["p25_mm"] = s.p25;
+  j["p50_mm"] = s.p50;
+  j["p75_mm"] = s.p75;
+  j["p95_mm"] = s.p95;
+  j["hausdorff_mm"] = s.max;
+  j["samples"] = s.samples;
+  return j;
+}
+
+nlohmann::ordered_json evaluation_json(const Evaluation& e) {
+  nlohmann::ordered_json j = stats_json(e.symmetric);
+  j["dice"] = std::isfinite(e.dice) ? nlohmann::ordered_json(e.dice) : nlohmann::ordered_json(nullptr);
+  j["volume_truth_ml"] = e.volume_truth_ml;
+  j["volume_mesh_ml"] = e.volume_mesh_ml;
+  j["volume_diff_pct"] = e.volume_diff_pct;
+  return j;
 }
 
 std::string truth_name(const std::string& path) {

@@ -1,6 +1,9 @@
 #include "studio_fixture.h"
 
+#include "core/phantom.h"
 #include "io/image_io.h"
+#include "io/phantom_metadata_json.h"
+#include "io/session_json.h"
 
 #include <QApplication>
 #include <QFileInfo>
@@ -40,6 +43,23 @@ std::string test_volume_file(const QString& name, const TestVolumeSpec& spec) {
   const std::string p = run_path(name).toStdString();
   if (!QFileInfo::exists(QString::fromStdString(p))) io::write_image(p, make_test_volume(spec), PixelType::Float32);
   return p;
+}
+
+const std::string& test_volume_path() {
+  static const std::string path = test_volume_file("test-volume.mha");
+  return path;
+}
+
+PhantomSessionFiles write_phantom_session(const Phantom& phantom, const QString& stem) {
+  PhantomSessionFiles f;
+  f.image = run_path(stem + ".mha").toStdString();
+  f.session = run_path(stem + "-session.json").toStdString();
+  io::write_image(f.image, phantom.volume);
+  f.written = phantom.session;
+  io::set_phantom_metadata(f.written, phantom.metadata);
+  f.written.image = ImageRef{(stem + ".mha").toStdString(), io::sha256_file(f.image), {}};
+  io::write_session(f.session, f.written);
+  return f;
 }
 
 bool wait_loaded(studio::MainWindow& w, int ms) {

@@ -1,12 +1,15 @@
 // tests/support/studio_fixture.h — what the studio GUI tests share (label
 // `gui`, run under xvfb-run with Mesa's llvmpipe): this run's temporary
-// folder (made by gui_test_main.cpp), test volumes written once per run,
-// waiting for a load, letting events settle, sub-pixel mouse events, drags,
-// wheel and key presses, and a fixture that shows a MainWindow and closes its
-// message boxes afterwards. The four tests/studio_*_gui_test.cpp use it.
+// folder (made by gui_test_main.cpp), test volumes written once per run (and
+// the default one's path), a phantom written as image + session, waiting for
+// a load, letting events settle, sub-pixel mouse events, drags, wheel and key
+// presses, and a fixture that shows a MainWindow and closes its message boxes
+// afterwards. Every tests/studio_*_gui_test.cpp uses it (most with
+// `using namespace trusmesh::testing;`).
 #pragma once
 
 #include "app/studio/main_window.h"
+#include "core/session.h"
 #include "core/volume.h"
 
 #include <gtest/gtest.h>
@@ -22,6 +25,10 @@
 #include <functional>
 #include <memory>
 #include <string>
+
+namespace trusmesh {
+struct Phantom;  // core/phantom.h
+}
 
 namespace trusmesh::testing {
 
@@ -50,6 +57,20 @@ Volume make_test_volume(const TestVolumeSpec& spec = {});
 /// make_test_volume(spec) written once per run as run_path(name) (Float32
 /// MetaImage); returns its path.
 std::string test_volume_file(const QString& name, const TestVolumeSpec& spec = {});
+
+/// The default test volume (make_test_volume()): structure at every scale,
+/// a tilted direction matrix, anisotropic spacing and a non-zero origin;
+/// written once per run as run_path("test-volume.mha"). Its path.
+const std::string& test_volume_path();
+
+/// A phantom as `trusmesh phantom` writes it: its volume as run_path(stem +
+/// ".mha") and its demo session, with the phantom metadata (hence the
+/// probe's beam) and naming that image, as run_path(stem + "-session.json").
+struct PhantomSessionFiles {
+  std::string image, session;  ///< the paths
+  Session written;             ///< the session as written
+};
+PhantomSessionFiles write_phantom_session(const Phantom& phantom, const QString& stem);
 
 /// Waits for MainWindow::loaded; its ok flag (false on a timeout).
 bool wait_loaded(studio::MainWindow& w, int ms = 120000);
