@@ -8,6 +8,22 @@ include(GoogleTest)
 # phantom's image statistics (many phantoms) and the CLI runs of them.
 # Those still run in the normal suite. They are marked NOT_SANITIZED below;
 # docs/formats.md, "Time", has the figures.
+# The test programs' own files are compiled for compile time, not speed: a
+# test body is calls into the code under test and assertions, and GCC's
+# higher levels spend most of their time on those long functions of gtest
+# macros. The code under test (vspring, core, io, app libraries) keeps the
+# build's level. -O1 in the normal build (instead of -O3: 17.4 -> 11.1 s of
+# CPU for session_json_test.cpp), -O0 in the sanitized one (instead of -O1:
+# 33.2 -> 18.2 s), with the same test times (docs/formats.md, "Time").
+# Benchmarks keep the build's level. TRUSMESH_TEST_OPT="" keeps it for tests too.
+if(TRUSMESH_SANITIZE)
+  set(_test_opt_default -O0)
+elseif(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  set(_test_opt_default -O1)
+else()
+  set(_test_opt_default "")  # Debug: as built
+endif()
+set(TRUSMESH_TEST_OPT "${_test_opt_default}" CACHE STRING "Optimisation flag for the test programs' own files (empty: the build type's)")
 # trusmesh_test(NAME SOURCES a.cpp b.cpp LIBS x y [LABELS l] [NOT_SANITIZED])
 function(trusmesh_test name)
   cmake_parse_arguments(T "NOT_SANITIZED" "" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -15,6 +31,7 @@ function(trusmesh_test name)
     return()
   endif()
   add_executable(${name} ${T_SOURCES})
+  target_compile_options(${name} PRIVATE ${TRUSMESH_TEST_OPT})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     TRUSMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -82,6 +99,8 @@ add_dependencies(info_cli_test trusmesh)
 find_package(ZLIB REQUIRED)  # bad_input_test gzips a cut .nii.gz
 trusmesh_test(bad_input_test SOURCES bad_input_test.cpp LIBS trusmesh_io trusmesh_core ZLIB::ZLIB LABELS cli)
 add_dependencies(bad_input_test trusmesh)  # every case runs the binary
+# Its tables give each case only the fields it needs (the rest default).
+target_compile_options(bad_input_test PRIVATE -Wno-missing-field-initializers)
 trusmesh_test(session_image_test SOURCES session_image_test.cpp LIBS trusmesh_io trusmesh_core LABELS cli)
 add_dependencies(session_image_test trusmesh)  # `fit` with a moved or changed image
 trusmesh_test(sample_cli_test SOURCES sample_cli_test.cpp LIBS trusmesh_io trusmesh_core nlohmann_json::nlohmann_json LABELS cli NOT_SANITIZED)
@@ -132,10 +151,12 @@ if(TARGET trusmesh_studio)
   # the window) and the one main() of the GUI tests (QApplication, this run's folder).
   add_library(trusmesh_gui_test_support STATIC support/studio_fixture.cpp support/gui_test_main.cpp support/private_display.cpp)
   target_link_libraries(trusmesh_gui_test_support PUBLIC trusmesh_studio trusmesh_io Qt5::Test GTest::gtest)
+  target_compile_options(trusmesh_gui_test_support PRIVATE ${TRUSMESH_TEST_OPT})
   # trusmesh_gui_test(NAME SOURCES a.cpp LIBS x y): label gui, main() from tests/support.
   function(trusmesh_gui_test name)
     cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${T_SOURCES})
+    target_compile_options(${name} PRIVATE ${TRUSMESH_TEST_OPT})
     target_link_libraries(${name} PRIVATE trusmesh_gui_test_support ${T_LIBS})
     target_compile_definitions(${name} PRIVATE
       TRUSMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -179,8 +179,8 @@ TEST_F(Dicom, TwoSeriesAreListedAndOneIsChosen) {
   b.nx = 16;
   b.ny = 16;
   b.nz = 5;
-  write_series(dir, a, {"first", "a"});
-  write_series(dir, b, {"second", "b"});
+  write_series(dir, a, {"first", "a", {}, "", -1});
+  write_series(dir, b, {"second", "b", {}, "", -1});
   const auto list = trusmesh::io::list_dicom_series(dir.string());
   ASSERT_EQ(list.size(), 2u);
   const std::string msg = problem(dir.string());
@@ -197,7 +197,7 @@ TEST_F(Dicom, TwoSeriesAreListedAndOneIsChosen) {
 }
 
 TEST_F(Dicom, MissingSliceIsInconsistentSpacing) {
-  write_series(dir, Geometry{}, {"gap", "s", {5}});
+  write_series(dir, Geometry{}, {"gap", "s", {5}, "", -1});
   const std::string msg = problem(dir.string());
   EXPECT_NE(msg.find("inconsistent slice spacing"), std::string::npos) << msg;
   EXPECT_NE(msg.find("1.25 to 2.5 mm"), std::string::npos) << msg;
@@ -260,8 +260,8 @@ TEST_F(Dicom, InfoListsTheSeries) {
   };
   Geometry a, b;
   b.nz = 4;
-  write_series(dir / "two", a, {"first", "a"});
-  write_series(dir / "two", b, {"second", "b"});
+  write_series(dir / "two", a, {"first", "a", {}, "", -1});
+  write_series(dir / "two", b, {"second", "b", {}, "", -1});
   const auto list = trusmesh::io::list_dicom_series((dir / "two").string());
   std::string out, err;
   ASSERT_EQ(run("info " + (dir / "two").string(), &out, &err), 0) << err;
@@ -271,7 +271,7 @@ TEST_F(Dicom, InfoListsTheSeries) {
   ASSERT_EQ(run("info --json " + (dir / "two").string() + "#" + list[0].uid, &out, &err), 0) << err;
   EXPECT_NE(out.find("\"format\": \"DICOM\""), std::string::npos) << out;
   EXPECT_NE(out.find("\"dims\": [\n    24,\n    20,\n    " + std::to_string(list[0].slices)), std::string::npos) << out;
-  write_series(dir / "gap", a, {"gap", "s", {3}});
+  write_series(dir / "gap", a, {"gap", "s", {3}, "", -1});
   EXPECT_EQ(run("info " + (dir / "gap").string(), &out, &err), 2);
   EXPECT_EQ(err.rfind("error: " + (dir / "gap").string() + ": ", 0), 0u) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;

@@ -65,7 +65,7 @@ TEST(DocumentPaths, ImagePathsAreStoredRelativeToTheSessionAndResolvedBack) {
 TEST(DocumentPaths, TheSessionForSavingKeepsExtrasAndNamesTheImage) {
   Session s = demo_session();
   s.image = ImageRef{"old.mha", "ab", {{"note", "\"kept\""}}};
-  s.display = Display{1, 2, {{"colormap", "\"grey\""}}};
+  s.display = Display{1, 2, {{"colormap", "\"grey\""}}, {}};
   const Session out = session_for_saving(s, "/data/case/session.json", "/data/case/images/v.mha", "cafe", WindowLevel{300, 40});
   ASSERT_TRUE(out.image && out.display);
   EXPECT_EQ(out.image->path, "images/v.mha");
@@ -188,7 +188,7 @@ TEST_F(DocumentTest, AVolumeOpensWithTheSessionsWindowLevelElseItsOwn) {
   const WindowLevel none = opening_window_level(*r.volume, std::nullopt);
   EXPECT_EQ(none.window, automatic.window);
   EXPECT_EQ(none.level, automatic.level);
-  const WindowLevel given = opening_window_level(*r.volume, Display{42, 7, {}});
+  const WindowLevel given = opening_window_level(*r.volume, Display{42, 7, {}, {}});
   EXPECT_EQ(given.window, 42);
   EXPECT_EQ(given.level, 7);
 }

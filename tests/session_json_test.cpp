@@ -67,7 +67,7 @@ using trusmesh::testing::slurp;
 Session rich_session() {
   Session s;
   s.image = trusmesh::ImageRef{"images/case 1.mha", std::string(64, 'a'), {}};
-  s.display = trusmesh::Display{200.5, 90.25, {}};
+  s.display = trusmesh::Display{200.5, 90.25, {}, {}};
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> coord(-1e5, 1e5), small(-1e-3, 1e-3);
   for (int c = 0; c < 4; ++c) {

@@ -38,8 +38,12 @@ TEST(Voxelize, ASphereHoldsItsVolumeOnAnAxisAlignedGrid) {
       for (int i = 0; i < g.size[0]; i += 3) {
         const double d = (g.world(i, j, k) - c).norm();
         const bool in = labels[static_cast<size_t>(g.index(i, j, k))] == 1;
-        if (d < r - 0.4) EXPECT_TRUE(in) << i << " " << j << " " << k;
-        if (d > r + 0.1) EXPECT_FALSE(in) << i << " " << j << " " << k;
+        if (d < r - 0.4) {
+          EXPECT_TRUE(in) << i << " " << j << " " << k;
+        }
+        if (d > r + 0.1) {
+          EXPECT_FALSE(in) << i << " " << j << " " << k;
+        }
       }
 }
 
