@@ -14,7 +14,8 @@ include(GoogleTest)
 # macros. The code under test (vspring, core, io, app libraries) keeps the
 # build's level. -O1 in the normal build (instead of -O3: 17.4 -> 11.1 s of
 # CPU for session_json_test.cpp), -O0 in the sanitized one (instead of -O1:
-# 33.2 -> 18.2 s), with the same test times (docs/formats.md, "Time").
+# 33.2 -> 18.2 s; scripts/compile_cost.sh measures it), with the same test
+# times (docs/formats.md, "Time").
 # Benchmarks keep the build's level. TRUSMESH_TEST_OPT="" keeps it for tests too.
 if(TRUSMESH_SANITIZE)
   set(_test_opt_default -O0)
