@@ -131,6 +131,7 @@ bool several_uncertainties(const std::vector<Row>& rows) {
 }
 
 std::string fit_label(const Fit& f, bool several) {
+  if (f.method == "vspring" && several && std::isnan(f.u)) return "vspring σ estimated";
   if (f.method != "vspring" || !several || std::isnan(f.u)) return f.method;
   return f.u == 0 ? "vspring exact" : "vspring σ=" + gnum(f.u);
 }
@@ -384,11 +385,16 @@ MeanSd mean_sd(const std::vector<double>& values) {
   return m;
 }
 
+namespace {
+/// An integer, or empty where it is unknown (< 0).
+std::string opt_int(int v) { return v < 0 ? std::string() : std::to_string(v); }
+}  // namespace
+
 std::string rows_csv(const std::vector<Row>& rows) {
   std::ostringstream o;
   o << "truth,scheme,count,seed,method,noise_mm,noise_kind,uncertainty_mm,status,contours,planes,points,mean_mm,p25_mm,"
        "p50_mm,p75_mm,p95_mm,hausdorff_mm,truth_to_mesh_mean_mm,truth_to_mesh_max_mm,mesh_to_truth_mean_mm,"
-       "mesh_to_truth_max_mm,dice,volume_truth_ml,volume_mesh_ml,volume_diff_pct,watertight,self_intersections,fit_ms,note\n";
+       "mesh_to_truth_max_mm,dice,volume_truth_ml,volume_mesh_ml,volume_diff_pct,watertight,self_intersections,fit_ms,converged,iterations,sigma_estimated_mm,set_aside,not_reached,silent_points,note\n";
   for (const Row& r : rows) {
     o << csv_field(r.truth) << ',' << r.scheme << ',' << r.count << ',' << r.seed << ',' << csv_field(r.method) << ','
       << num(r.noise_mm, 3) << ',' << csv_field(r.noise_kind) << ',' << num(r.uncertainty_mm, 3) << ',' << r.status << ','
@@ -399,6 +405,8 @@ std::string rows_csv(const std::vector<Row>& rows) {
       << num(r.volume_mesh_ml, 3) << ',' << num(r.volume_diff_pct, 2) << ','
       << (r.watertight < 0 ? std::string() : std::to_string(r.watertight)) << ','
       << (r.self_intersections < 0 ? std::string() : std::to_string(r.self_intersections)) << ',' << num(r.fit_ms, 1)
+      << ',' << opt_int(r.converged) << ',' << opt_int(r.iterations) << ',' << num(r.sigma_estimated_mm, 3) << ','
+      << opt_int(r.set_aside) << ',' << opt_int(r.not_reached) << ',' << opt_int(r.silent_points)
       << ',' << csv_field(r.note) << '\n';
   }
   return o.str();

@@ -64,6 +64,12 @@ struct Row {
   int watertight = -1;     ///< 1 / 0, -1 unknown
   long self_intersections = -1;
   double fit_ms = kNaN;    ///< the method's wall time
+  // vspring only (-1 / NaN otherwise; core/study_runner.h Fitted):
+  int converged = -1;      ///< the fit converged (1 / 0)
+  int iterations = -1;
+  double sigma_estimated_mm = kNaN;  ///< sigma estimated from the contours' crossings
+  int set_aside = -1, not_reached = -1;  ///< stretches the report names
+  int silent_points = -1;  ///< drawn points set aside or far off the surface that the report does not name (must be 0)
 };
 
 /// Mean, sample standard deviation and count of the finite values.

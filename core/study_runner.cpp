@@ -107,6 +107,12 @@ void score(const Truth& t, const Fitted& f, const EvalOptions& eo, Row& r) {
   r.status = f.status;
   r.note = f.note;
   r.fit_ms = f.ms;
+  r.converged = f.converged;
+  r.iterations = f.iterations;
+  r.sigma_estimated_mm = f.sigma_estimated_mm;
+  r.set_aside = f.set_aside;
+  r.not_reached = f.not_reached;
+  r.silent_points = f.silent_points;
   if (f.status != "ok") return;
   const Evaluation e = t.ref->evaluate(f.mesh, eo);
   r.mean = e.symmetric.mean;
@@ -205,6 +211,32 @@ Truth make_truth(std::string name, std::string path, bool label, vspring::TriMes
   return t;
 }
 
+namespace {
+/// Drawn points that count less than 1/2, or lie further than max(2 mm,
+/// 4 sigma) from the surface, outside every stretch the report names.
+int silent_points(const std::vector<vspring::Contour>& input, const vspring::FitResult& r, const vspring::TriMesh& mesh) {
+  int silent = 0;
+  for (size_t c = 0; c < input.size(); ++c) {
+    const std::vector<double> d = vspring::point_surface_distances(mesh, input[c].points);
+    const double sigma = c < r.report.contour_uncertainty_mm.size() ? r.report.contour_uncertainty_mm[c] : 0.0;
+    const double far = std::max(2.0, 4.0 * sigma);
+    for (size_t p = 0; p < d.size(); ++p) {
+      const double w = c < r.report.point_weights.size() && p < r.report.point_weights[c].size() ? r.report.point_weights[c][p] : 1.0;
+      if (!(w < 0.5 || d[p] > far + 1e-9)) continue;
+      const int pi = static_cast<int>(p);
+      // A closed contour's stretch may wrap past its end (first > last).
+      const auto in = [pi](int first, int last) { return first <= last ? pi >= first && pi <= last : pi >= first || pi <= last; };
+      bool named = false;
+      for (const vspring::SetAside& a : r.report.set_aside) named = named || (a.index == static_cast<int>(c) && in(a.first_point, a.last_point));
+      for (const vspring::NotReached& n : r.report.not_reached)
+        named = named || (n.index == static_cast<int>(c) && in(n.first_point, n.last_point));
+      if (!named) ++silent;
+    }
+  }
+  return silent;
+}
+}  // namespace
+
 Fitted run_method(const std::string& method, const std::vector<Contour>& contours, double uncertainty_mm,
                   const RbfSurface& rbf_surface) {
   Fitted f;
@@ -230,7 +262,15 @@ Fitted run_method(const std::string& method, const std::vector<Contour>& contour
         o.smoothing = vspring::Smoothing::Laplacian;
         o.uncertainty_mm = kLaplacianUncertaintyMm;
       }
-      f.mesh = vspring::triangulate(vspring::fit_contours(to_fit_input(s), o).mesh);
+      const std::vector<vspring::Contour> input = to_fit_input(s);
+      const vspring::FitResult r = vspring::fit_contours(input, o);
+      f.mesh = vspring::triangulate(r.mesh);
+      f.converged = r.report.converged ? 1 : 0;
+      f.iterations = r.report.iterations;
+      f.sigma_estimated_mm = r.report.uncertainty_estimated_mm;
+      f.set_aside = static_cast<int>(r.report.set_aside.size());
+      f.not_reached = static_cast<int>(r.report.not_reached.size());
+      f.silent_points = silent_points(input, r, f.mesh);
     }
   } catch (const std::exception& e) {
     f.status = "failed";
@@ -481,7 +521,8 @@ std::vector<std::string> notes(const StudyOptions& o) {
   if (x.noise.hi > 0) out.push_back(noise);
   if (std::find(x.methods.begin(), x.methods.end(), "vspring") != x.methods.end()) {
     std::string u = "vspring assumes a contour uncertainty σ of ";
-    for (size_t i = 0; i < x.uncertainties.size(); ++i) u += (i ? ", " : "") + gnum(x.uncertainties[i]);
+    for (size_t i = 0; i < x.uncertainties.size(); ++i)
+      u += (i ? ", " : "") + (std::isnan(x.uncertainties[i]) ? std::string("(estimated from the contours' crossings)") : gnum(x.uncertainties[i]));
     const bool named = x.uncertainties.size() > 1;  // the tables then name each: "vspring σ=0.5", "vspring exact"
     u += std::string(" mm (FitOptions::uncertainty_mm; 0 = exact interpolation") + (named ? ", \"vspring exact\")" : ")");
     if (std::find(x.methods.begin(), x.methods.end(), "laplacian") != x.methods.end())

@@ -22,6 +22,7 @@
 
 #include <functional>
 #include <memory>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -119,6 +120,17 @@ struct Fitted {
   std::string note;             ///< why n/a or failed
   vspring::TriMesh mesh;        ///< triangulated, world mm (status "ok")
   double ms = 0;                ///< wall time of the fit
+  // vspring only (else -1 / NaN):
+  int converged = -1;           ///< FitReport::converged (1 / 0)
+  int iterations = -1;
+  double sigma_estimated_mm = std::numeric_limits<double>::quiet_NaN();  ///< FitReport::uncertainty_estimated_mm
+  int set_aside = -1;           ///< stretches the report lists as set aside
+  int not_reached = -1;         ///< ... and as not reached
+  /// Drawn points that count less than 1/2 or lie further than max(2 mm,
+  /// 4 sigma) from the surface, yet are in no set-aside or not-reached
+  /// stretch of the report: checked here, independently of the fit's own
+  /// summary. Must be 0.
+  int silent_points = -1;
 };
 /// Fits `contours` by `method`; vspring assumes `uncertainty_mm`, laplacian
 /// kLaplacianUncertaintyMm, rbf none (n/a unless every contour is closed).

@@ -25,6 +25,7 @@ add_library(trusmesh_io
   label_surface.cpp
   iso_surface.cpp
   json_util.cpp
+  fit_report.cpp
   markups_json.cpp
   mesh_io.cpp
   mesh/common.cpp

@@ -81,6 +81,7 @@ trusmesh_test(image_io_test SOURCES image_io_test.cpp LIBS trusmesh_io trusmesh_
 trusmesh_test(dicom_series_test SOURCES dicom_series_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk)
 add_dependencies(dicom_series_test trusmesh)  # runs `trusmesh info DIR`
 trusmesh_test(fit_accuracy_test SOURCES fit_accuracy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk NOT_SANITIZED)
+trusmesh_test(fit_anatomy_test SOURCES fit_anatomy_test.cpp LIBS trusmesh_io trusmesh_core trusmesh_itk NOT_SANITIZED)
 trusmesh_test(shape_prior_test SOURCES shape_prior_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 11
 trusmesh_test(prior_cli_test SOURCES prior_cli_test.cpp LIBS trusmesh_io nlohmann_json::nlohmann_json LABELS cli NOT_SANITIZED)
 if(TARGET prior_cli_test)

@@ -170,7 +170,7 @@ TEST(Fit, DisplacedContourIsOutvotedByTheContoursCrossingIt) {
     EXPECT_GT(k.gap_mm, 2.0);
   }
   bool warned = false;
-  for (const auto& w : r.report.warnings) warned |= w.find("contour 7 (points") != std::string::npos;
+  for (const auto& w : r.report.warnings) warned |= w.find("contour 7, points") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 

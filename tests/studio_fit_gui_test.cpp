@@ -39,6 +39,7 @@
 #include <QPushButton>
 #include <QElapsedTimer>
 #include <QLabel>
+#include <QWheelEvent>
 #include <QListWidget>
 #include <QMessageBox>
 #include <QProcess>
@@ -352,32 +353,53 @@ TEST_F(LiveFitStudio, ThePriorSwitchIsAnUndoableSessionSettingThatTheCommandLine
   EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), off, 1e-12 * off);
 }
 
-// The Fit panel's uncertainty sigma is the session's default (unset: the
-// hand-drawn default, marked so); an edit is one undoable change that re-fits
-// and is saved at the session's top level.
+// The Fit panel's uncertainty sigma is the session's default; unset (as by
+// default), it is estimated from the contours' crossings and the panel says
+// so ("estimated from the contours: 0.01 mm"). Unticking "from the contours"
+// makes the shown sigma the session's; an edit is one undoable change that
+// re-fits and is saved at the session's top level.
 TEST_F(LiveFitStudio, EditingTheUncertaintyChangesTheSessionDefaultUndoablyAndRefits) {
   draw_three();
   ASSERT_TRUE(live()->waitForFit());
   FitPanel* panel = live()->panel();
   QDoubleSpinBox* sigma = panel->uncertaintySpin();
+  QCheckBox* estimate = panel->uncertaintyAutoCheck();
   ASSERT_FALSE(session().uncertainty_mm.has_value());
-  EXPECT_DOUBLE_EQ(sigma->value(), vspring::kHandDrawnUncertaintyMm);
-  EXPECT_TRUE(panel->uncertaintyNote()->isVisibleTo(panel));
-  EXPECT_TRUE(panel->uncertaintyNote()->text().contains("default")) << panel->uncertaintyNote()->text().toStdString();
-  EXPECT_EQ(sigma->minimum(), 0.0);
-  EXPECT_EQ(sigma->maximum(), 5.0);
-  EXPECT_DOUBLE_EQ(sigma->singleStep(), 0.1);
+  EXPECT_TRUE(estimate->isChecked());
+  EXPECT_FALSE(sigma->isEnabled());
   const auto before = live()->fittedOutcome();
   ASSERT_TRUE(before);
+  const vspring::FitReport& rep = before->fit.report;
+  const QString note = panel->uncertaintyNote()->text();
+  EXPECT_TRUE(panel->uncertaintyNote()->isVisibleTo(panel));
+  if (rep.uncertainty_source == "estimated") {
+    EXPECT_TRUE(note.contains(QString("estimated from the contours: %1 mm").arg(rep.uncertainty_estimated_mm, 0, 'f', 2)))
+        << note.toStdString();
+    EXPECT_NEAR(sigma->value(), rep.uncertainty_estimated_mm, 0.005);
+  } else {
+    EXPECT_EQ(rep.uncertainty_source, "default");
+    EXPECT_TRUE(note.contains("too few crossings")) << note.toStdString();
+    EXPECT_DOUBLE_EQ(sigma->value(), vspring::kHandDrawnUncertaintyMm);
+  }
+  EXPECT_EQ(sigma->minimum(), 0.0);
+  EXPECT_DOUBLE_EQ(sigma->singleStep(), 0.1);
   const double v_default = before->stats.volume_ml();
 
-  // One arrow-key step up: 0.6 mm, into the session, and the fit runs again.
+  // Unticked: the sigma shown becomes the session's (one undo step).
+  const double shown = sigma->value();
+  QTest::mouseClick(estimate, Qt::LeftButton);
+  EXPECT_FALSE(estimate->isChecked());
+  EXPECT_TRUE(sigma->isEnabled());
+  ASSERT_TRUE(session().uncertainty_mm.has_value());
+  EXPECT_NEAR(*session().uncertainty_mm, shown, 1e-9);
+  ASSERT_TRUE(live()->waitForFit());
+
+  // One arrow-key step up: +0.1 mm, into the session, and the fit runs again.
   const quint64 gen = live()->worker()->generation();
   sigma->setFocus();
   QTest::keyClick(sigma, Qt::Key_Up);
   ASSERT_TRUE(session().uncertainty_mm.has_value());
-  EXPECT_NEAR(*session().uncertainty_mm, vspring::kHandDrawnUncertaintyMm + 0.1, 1e-9);
-  EXPECT_FALSE(panel->uncertaintyNote()->isVisibleTo(panel));
+  EXPECT_NEAR(*session().uncertainty_mm, shown + 0.1, 1e-9);
   EXPECT_GT(live()->worker()->generation(), gen);
   EXPECT_TRUE(w->sessionModel()->dirty());
   ASSERT_TRUE(live()->waitForFit());
@@ -385,6 +407,7 @@ TEST_F(LiveFitStudio, EditingTheUncertaintyChangesTheSessionDefaultUndoablyAndRe
   ASSERT_TRUE(edited);
   EXPECT_EQ(edited->uncertainty_mm, session().uncertainty_mm);
   for (double u : edited->fit.report.contour_uncertainty_mm) EXPECT_NEAR(u, *session().uncertainty_mm, 1e-12);
+  EXPECT_EQ(edited->fit.report.uncertainty_source, "stated");  // the session's default reaches each contour
   // The studio fitted with it: the same surface as a fit of the session here.
   const double v_edit = vspring::mesh_stats(reference_fit().mesh).volume_ml();
   EXPECT_NEAR(edited->stats.volume_ml(), v_edit, 1e-9 * v_edit);
@@ -396,21 +419,37 @@ TEST_F(LiveFitStudio, EditingTheUncertaintyChangesTheSessionDefaultUndoablyAndRe
   ASSERT_TRUE(saved.uncertainty_mm.has_value());
   EXPECT_NEAR(*saved.uncertainty_mm, *session().uncertainty_mm, 1e-12);
 
-  // Ctrl+Z: unset again (the panel shows the default, marked), and the fit follows.
+  // Ctrl+Z twice: back to the shown value, then unset again (estimated, the
+  // box ticked), and the fit follows.
+  key(*w, Qt::Key_Z, Qt::ControlModifier);
+  ASSERT_TRUE(session().uncertainty_mm.has_value());
+  EXPECT_NEAR(*session().uncertainty_mm, shown, 1e-9);
   key(*w, Qt::Key_Z, Qt::ControlModifier);
   EXPECT_FALSE(session().uncertainty_mm.has_value());
-  EXPECT_DOUBLE_EQ(sigma->value(), vspring::kHandDrawnUncertaintyMm);
+  EXPECT_TRUE(estimate->isChecked());
+  EXPECT_FALSE(sigma->isEnabled());
   EXPECT_TRUE(panel->uncertaintyNote()->isVisibleTo(panel));
   EXPECT_EQ(session().contours.size(), 3u);
   ASSERT_TRUE(live()->waitForFit());
   EXPECT_FALSE(live()->fittedOutcome()->uncertainty_mm.has_value());
   EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v_default, 1e-12 * v_default);
-  // Ctrl+Shift+Z: back.
+  // Ctrl+Shift+Z twice: back.
+  key(*w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
   key(*w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
   ASSERT_TRUE(session().uncertainty_mm.has_value());
   EXPECT_NEAR(sigma->value(), *session().uncertainty_mm, 1e-9);
   ASSERT_TRUE(live()->waitForFit());
   EXPECT_NEAR(live()->fittedOutcome()->stats.volume_ml(), v_edit, 1e-12 * v_edit);
+
+  // The wheel over the panel scrolls it, never the sigma under the cursor
+  // (issue 20): without focus the box keeps its value.
+  panel->normalSpin()->setFocus();
+  const double kept = sigma->value();
+  QWheelEvent wheel(QPointF(5, 5), QPointF(sigma->mapToGlobal(QPoint(5, 5))), QPoint(), QPoint(0, -120), Qt::NoButton, Qt::NoModifier,
+                    Qt::NoScrollPhase, false);
+  QApplication::sendEvent(sigma, &wheel);
+  EXPECT_DOUBLE_EQ(sigma->value(), kept);
+  EXPECT_NEAR(*session().uncertainty_mm, kept, 1e-9);
 
   // 0 = exact interpolation: a value the fit takes as it is.
   sigma->setValue(0.0);
@@ -448,26 +487,33 @@ TEST_F(LiveFitStudio, AConflictIsListedAndClickingItSelectsBothContoursAndMarksT
   const auto& conflicts = shown->fit.report.conflicts;
   FitPanel* panel = live()->panel();
   QListWidget* list = panel->conflictList();
-  ASSERT_EQ(list->count(), static_cast<int>(conflicts.size()));
+  // One row per stretch set aside (then the stretches not reached), not one per pair.
+  const auto& aside = shown->fit.report.set_aside;
+  ASSERT_EQ(list->count(), static_cast<int>(aside.size() + shown->fit.report.not_reached.size()));
   ASSERT_FALSE(conflicts.empty()) << "the fit reports no conflict (FitReport::conflicts is empty) with contour "
                                   << displaced << " displaced 12 mm over half its length";
-  EXPECT_TRUE(panel->conflictsBox()->title().contains(QString("(%1)").arg(conflicts.size())))
+  EXPECT_TRUE(panel->conflictsBox()->title().contains(QString("(%1)").arg(list->count())))
       << panel->conflictsBox()->title().toStdString();
   EXPECT_FALSE(panel->noConflictsLabel()->isVisibleTo(panel));
   EXPECT_TRUE(list->isVisibleTo(panel));
-  int k = -1;
-  for (size_t i = 0; i < conflicts.size() && k < 0; ++i)
-    if (conflicts[i].downweighted == displaced) k = static_cast<int>(i);
-  ASSERT_GE(k, 0) << "no conflict down-weights contour " << displaced << "; the first: " << list->item(0)->text().toStdString();
-  const vspring::Conflict c = conflicts[static_cast<size_t>(k)];
+  int k = -1;  // the row of the displaced contour's stretch
+  for (int i = 0; i < list->count() && k < 0; ++i)
+    if (list->item(i)->data(Qt::UserRole + 1).toInt() == displaced && list->item(i)->data(Qt::UserRole).toInt() >= 0) k = i;
+  ASSERT_GE(k, 0) << "no row sets aside contour " << displaced << "; the first: " << list->item(0)->text().toStdString();
+  const vspring::SetAside& a = aside[static_cast<size_t>(k)];
+  EXPECT_EQ(list->item(k)->text(), FitPanel::setAsideText(a));
+  EXPECT_TRUE(list->item(k)->text().startsWith(QString("contour %1, points %2–%3: disagrees with ")
+                                                   .arg(displaced).arg(a.first_point + 1).arg(a.last_point + 1)))
+      << list->item(k)->text().toStdString();
+  // The pair the row shows: the largest conflict that down-weights the stretch.
+  const vspring::Conflict c = conflicts[static_cast<size_t>(list->item(k)->data(Qt::UserRole).toInt())];
+  ASSERT_EQ(c.downweighted, displaced);
   ASSERT_TRUE(c.contour_a == displaced || c.contour_b == displaced);
   EXPECT_LT(c.contour_a, c.contour_b);
   EXPECT_GE(find_contour(session(), c.contour_a), 0);
   EXPECT_GE(find_contour(session(), c.contour_b), 0);
-  EXPECT_EQ(list->item(k)->text(), FitPanel::conflictText(c));
-  EXPECT_TRUE(list->item(k)->text().startsWith(QString("contours %1 and %2: ").arg(c.contour_a).arg(c.contour_b)))
-      << list->item(k)->text().toStdString();
-  EXPECT_TRUE(list->item(k)->text().contains(QString("(%1 counts less)").arg(displaced))) << list->item(k)->text().toStdString();
+  const int other = c.contour_a == displaced ? c.contour_b : c.contour_a;
+  EXPECT_NE(std::find(a.against.begin(), a.against.end(), other), a.against.end()) << "the row's pair is in its list";
   const Contour& dc = session().contours[static_cast<size_t>(find_contour(session(), displaced))];
   ASSERT_TRUE(dc.plane.has_value());
   const int n = static_cast<int>(dc.points.size());
@@ -612,11 +658,14 @@ TEST_F(LiveFitStudio, TheConflictMarkFollowsNewResults) {
   c.last_point = m - 1;
   auto with = std::make_shared<FitOutcome>(*real);
   with->fit.report.conflicts = {c};
+  with->fit.report.set_aside.clear();  // grouped from the conflicts (FitPanel::stretches_of)
+  with->fit.report.not_reached.clear();
   emit live()->worker()->updated(with);
   settle();
   QListWidget* list = live()->panel()->conflictList();
   ASSERT_EQ(list->count(), 1);
-  EXPECT_EQ(list->item(0)->text(), QString("contours %1 and %2: 12.0 mm (%3 counts less)").arg(c.contour_a).arg(c.contour_b).arg(displaced));
+  EXPECT_EQ(list->item(0)->text(), QString("contour %1, points %2–%3: disagrees with contour %4 by up to 12.0 mm")
+                                       .arg(displaced).arg(m / 2 + 1).arg(m).arg(other));
   EXPECT_EQ(live()->panel()->conflictsBox()->title(), QString("Conflicts (1)"));
   QTest::mouseClick(list->viewport(), Qt::LeftButton, Qt::NoModifier, list->visualItemRect(list->item(0)).center());
   settle();
@@ -684,7 +733,7 @@ TEST_F(LiveFitStudio, TheFitPanelReflowsAt1600x1000) {
   for (size_t i = 0; i < cs.size(); ++i) {
     cs[i].contour_a = 12 + static_cast<int>(i);
     cs[i].contour_b = 114;
-    cs[i].downweighted = 114;
+    cs[i].downweighted = cs[i].contour_a;  // three stretches, one row each
     cs[i].gap_mm = 12.34 - static_cast<double>(i);
     cs[i].last_point = 40;
   }

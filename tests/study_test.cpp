@@ -104,7 +104,10 @@ TEST(StudyRunner, TinyStudyScoresEveryMethodInOrder) {
   EXPECT_TRUE(std::isnan(rows[0].uncertainty_mm));
   EXPECT_GT(rows[1].mean, 0.0);
   EXPECT_LT(rows[1].mean, 1.0);  // full oblique loops of a 25 mL gland
-  EXPECT_EQ(rows[1].uncertainty_mm, vspring::FitOptions{}.uncertainty_mm);
+  EXPECT_TRUE(std::isnan(rows[1].uncertainty_mm));  // the fit's default: estimated from the contours
+  EXPECT_EQ(rows[1].converged, 1);
+  EXPECT_EQ(rows[1].silent_points, 0);
+  EXPECT_GE(rows[1].sigma_estimated_mm, 0.0);
   EXPECT_GT(rows[2].mean, rows[1].mean);  // the Laplacian baseline shrinks
   // Progress: one stage, a start call, then one call per fit.
   ASSERT_EQ(calls.done.size(), 4u);

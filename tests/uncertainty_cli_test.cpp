@@ -136,12 +136,26 @@ TEST_F(UncertaintyCli, OptionIsAcceptedAndReported) {
   }
 }
 
-TEST_F(UncertaintyCli, WithoutOptionOrSessionDefaultTheHandDrawnDefaultApplies) {
+// Issue 20: without --uncertainty or a session default, sigma comes from the
+// contours' crossings (the demo's contours are exact cuts: about 0), is
+// reported, and every contour without its own is fitted with it.
+TEST_F(UncertaintyCli, WithoutOptionOrSessionDefaultSigmaIsEstimatedFromTheContours) {
   nlohmann::json j;
   const CliResult r = fit(kDemo, "--levels 0", &j);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
-  EXPECT_EQ(j["options"]["uncertainty_mm"], vspring::kHandDrawnUncertaintyMm);
-  for (const auto& sigma : j["contour_uncertainty_mm"]) EXPECT_EQ(sigma, vspring::kHandDrawnUncertaintyMm);
+  EXPECT_TRUE(j["options"]["uncertainty_mm"].is_null());
+  EXPECT_EQ(j["uncertainty_source"], "estimated");
+  ASSERT_TRUE(j["uncertainty_estimated_mm"].is_number());
+  const double est = j["uncertainty_estimated_mm"].get<double>();
+  EXPECT_LT(est, 0.1);
+  EXPECT_GE(j["uncertainty_crossings"].get<int>(), 5);
+  for (const auto& sigma : j["contour_uncertainty_mm"]) EXPECT_EQ(sigma.get<double>(), est);
+  EXPECT_NE(r.out.find("sigma " + std::string(j["uncertainty_estimated_mm"].get<double>() < 0.005 ? "0.00" : "")), std::string::npos)
+      << r.out;
+  EXPECT_TRUE(j["set_aside"].is_array());
+  EXPECT_TRUE(j["not_reached"].is_array());
+  EXPECT_TRUE(j["set_aside"].empty());
+  EXPECT_TRUE(j["not_reached"].empty());
 }
 
 TEST_F(UncertaintyCli, ReportHasIdsSigmasWeightsAndConflicts) {

@@ -3,6 +3,12 @@ add_library(vspring
   mesh.cpp
   template.cpp
   deform.cpp
+  problem.cpp
+  robust.cpp
+  energy.cpp
+  solve_level.cpp
+  prior_term.cpp
+  judge.cpp
   closest_point.cpp
   conflicts.cpp
   subdivision.cpp

@@ -12,6 +12,12 @@ namespace {
 /// Crossings whose contours meet at a sine below this give no reliable
 /// boundary normal.
 constexpr double kMinCrossingSine = 0.3;
+/// A common line of the two planes that meets the boundary at a cosine
+/// below this (with its normal) grazes it: where it meets the boundary is
+/// ill-defined along it (a gap g across the boundary moves the crossing by
+/// g / cos along the line), and two partial contours matched there may
+/// stand for two boundary points 15 mm apart (seen on a real gland).
+constexpr double kMinLineNormalCos = 0.3;
 /// A crossing's tangent is the chord over this many samples either side.
 constexpr int kTangentSamples = 6;
 
@@ -46,7 +52,14 @@ struct Crossing {
   double t, r;
 };
 
-std::vector<Crossing> crossings(const ConflictInput& in, size_t c, const PlaneFit& pl) {
+struct CrossingInput {
+  const Points& Q;
+  const Samples& samples;
+  const Points& normal;
+  const Eigen::VectorXd* residual;  // may be null
+};
+
+std::vector<Crossing> crossings(const CrossingInput& in, size_t c, const PlaneFit& pl) {
   std::vector<Crossing> out;
   const int a = in.samples.offsets[c], b = in.samples.offsets[c + 1], n = b - a;
   const int segs = in.samples.closed[c] ? n : n - 1;
@@ -63,17 +76,74 @@ std::vector<Crossing> crossings(const ConflictInput& in, size_t c, const PlaneFi
     const Eigen::Vector3d chord = in.Q.row(kb).transpose() - in.Q.row(ka).transpose();
     if (!(chord.norm() > 0)) continue;
     const Eigen::Vector3d nrm = ((1 - t) * in.normal.row(k0) + t * in.normal.row(k1)).transpose();
-    out.push_back({p0 + t * (p1 - p0), chord.normalized(), nrm, k0, k1, t, (1 - t) * in.residual(k0) + t * in.residual(k1)});
+    const double r = in.residual ? (1 - t) * (*in.residual)(k0) + t * (*in.residual)(k1) : 0.0;
+    out.push_back({p0 + t * (p1 - p0), chord.normalized(), nrm, k0, k1, t, r});
   }
-  return out;
+  // A jagged (noisy) line crosses a plane several times where a smooth one
+  // crosses it once: crossings within kTangentSamples samples of each other
+  // are one crossing, at their mean (taking the one nearest a partner would
+  // measure the noise's smallest excursion).
+  std::vector<Crossing> merged;
+  for (size_t i = 0; i < out.size();) {
+    size_t j = i + 1;
+    while (j < out.size() && out[j].k0 - out[j - 1].k0 <= kTangentSamples) ++j;
+    Crossing m = out[(i + j - 1) / 2];
+    if (j - i > 1) {
+      Eigen::Vector3d x = Eigen::Vector3d::Zero(), tg = Eigen::Vector3d::Zero(), nr = Eigen::Vector3d::Zero();
+      double r = 0;
+      for (size_t k = i; k < j; ++k) {
+        x += out[k].x;
+        tg += out[k].tangent;
+        nr += out[k].surface_normal;
+        r += out[k].r;
+      }
+      const double cnt = static_cast<double>(j - i);
+      m.x = x / cnt;
+      if (tg.norm() > 0) m.tangent = tg.normalized();
+      m.surface_normal = nr / cnt;
+      m.r = r / cnt;
+    }
+    merged.push_back(m);
+    i = j;
+  }
+  return merged;
 }
 
-/// The drawn points spanning samples [s0, s1] of contour c: the last drawn
-/// point at or before the first sample's arc length, the first at or after
-/// the last's.
-std::pair<int, int> input_range(const ConflictInput& in, size_t c, int s0, int s1) {
-  const std::vector<double>& ia = in.samples.input_arc[c];
-  const double a0 = in.samples.arc[static_cast<size_t>(s0)], a1 = in.samples.arc[static_cast<size_t>(s1)];
+
+
+/// Whether the planes' common line grazes the boundary whose normal is
+/// along `nrm` (the two contours' tangents' cross product).
+bool grazing(const PlaneFit& a, const PlaneFit& b, const Eigen::Vector3d& nrm) {
+  const Eigen::Vector3d line = a.n.cross(b.n);
+  return line.norm() > 0 && std::abs(line.normalized().dot(nrm.normalized())) < kMinLineNormalCos;
+}
+
+/// The crossing of b that stands for the same boundary point as crossing
+/// `ca` of a: the nearest facing one, if `ca` is also its nearest facing one
+/// (mutual nearest neighbours). Where contour a meets plane b twice and
+/// contour b covers only one of the two places, the other crossing of a has
+/// no partner (it would be compared with another boundary point).
+const Crossing* mutual_nearest(const Crossing& ca, const std::vector<Crossing>& xa, const std::vector<Crossing>& xb,
+                               double min_facing_cos = 0.0) {
+  const auto nearest = [min_facing_cos](const Crossing& from, const std::vector<Crossing>& among) {
+    const Crossing* best = nullptr;
+    double dmin = std::numeric_limits<double>::infinity();
+    for (const Crossing& c : among) {
+      if (from.surface_normal.dot(c.surface_normal) <= min_facing_cos) continue;
+      const double d = (from.x - c.x).norm();
+      if (d < dmin) { dmin = d; best = &c; }
+    }
+    return best;
+  };
+  const Crossing* cb = nearest(ca, xb);
+  return cb && nearest(*cb, xa) == &ca ? cb : nullptr;
+}
+
+}  // namespace
+
+std::pair<int, int> input_points(const Samples& s, size_t c, int s0, int s1) {
+  const std::vector<double>& ia = s.input_arc[c];
+  const double a0 = s.arc[static_cast<size_t>(s0)], a1 = s.arc[static_cast<size_t>(s1)];
   int first = 0, last = static_cast<int>(ia.size()) - 1;
   for (int p = 0; p < static_cast<int>(ia.size()); ++p)
     if (ia[static_cast<size_t>(p)] <= a0 + 1e-9) first = p;
@@ -82,9 +152,6 @@ std::pair<int, int> input_range(const ConflictInput& in, size_t c, int s0, int s
   if (last < first) std::swap(first, last);
   return {first, last};
 }
-
-
-}  // namespace
 
 std::vector<Conflict> find_conflicts(const ConflictInput& in) {
   std::vector<Conflict> out;
@@ -104,19 +171,15 @@ std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in) {
     if (!planes[a].ok) continue;
     for (size_t b = a + 1; b < nc; ++b) {
       if (!planes[b].ok || std::abs(planes[a].n.dot(planes[b].n)) > 0.97) continue;  // (near-)parallel slices never cross
-      const std::vector<Crossing> xa = crossings(in, a, planes[b]), xb = crossings(in, b, planes[a]);
+      const CrossingInput ci{in.Q, in.samples, in.normal, &in.residual};
+      const std::vector<Crossing> xa = crossings(ci, a, planes[b]), xb = crossings(ci, b, planes[a]);
       if (xa.empty() || xb.empty()) continue;
       const double thr = std::max(in.floor_mm, kConflictSigmas * std::hypot(in.sigma[a], in.sigma[b]));
       double best_gap = 0;
       const Crossing *best_a = nullptr, *best_b = nullptr;
       for (const Crossing& ca : xa) {
-        const Crossing* near = nullptr;
-        double dmin = std::numeric_limits<double>::infinity();
-        for (const Crossing& cb : xb) {
-          if (ca.surface_normal.dot(cb.surface_normal) <= 0) continue;
-          const double dd = (ca.x - cb.x).norm();
-          if (dd < dmin) { dmin = dd; near = &cb; }
-        }
+        const Crossing* near = mutual_nearest(ca, xa, xb);
+        const double dmin = near ? (ca.x - near->x).norm() : std::numeric_limits<double>::infinity();
         if (!near || dmin > in.window_mm) continue;
         // Across the boundary: both crossings stand for the same boundary
         // point, so they should agree within their noise along the
@@ -128,6 +191,7 @@ std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in) {
         // the conflict.
         const Eigen::Vector3d nrm = ca.tangent.cross(near->tangent);
         if (nrm.norm() < kMinCrossingSine) continue;  // tangents nearly parallel: no normal to measure along
+        if (grazing(planes[a], planes[b], nrm)) continue;
         // The two crossings must face the same way: where the planes' common
         // line enters and leaves the gland, two partial contours cover
         // different boundary points.
@@ -158,7 +222,7 @@ std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in) {
       const int k0 = x.t < 0.5 ? x.k0 : x.k1;
       auto [lo, hi] = run_around(in.samples, dc, k0, [&](int k) { return in.weight(k) < 0.5; });
       if (hi < lo) std::swap(lo, hi);
-      const auto [first, last] = input_range(in, dc, lo, hi);
+      const auto [first, last] = input_points(in.samples, dc, lo, hi);
       k.first_point = first;
       k.last_point = last;
       const int sa = best_a->t < 0.5 ? best_a->k0 : best_a->k1, sb = best_b->t < 0.5 ? best_b->k0 : best_b->k1;
@@ -167,6 +231,44 @@ std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in) {
   }
   std::sort(out.begin(), out.end(),
             [](const CrossingConflict& x, const CrossingConflict& y) { return x.conflict.gap_mm > y.conflict.gap_mm; });
+  return out;
+}
+
+std::vector<CrossingGap> crossing_gaps(const Points& Q, const Samples& samples, const Points& normal, double window_mm,
+                                       double min_facing_cos) {
+  const size_t nc = samples.offsets.size() - 1;
+  std::vector<PlaneFit> planes(nc);
+  for (size_t c = 0; c < nc; ++c) {
+    const int a = samples.offsets[c], b = samples.offsets[c + 1];
+    planes[c] = fit_plane(Q.middleRows(a, b - a));
+  }
+  const CrossingInput ci{Q, samples, normal, nullptr};
+  std::vector<CrossingGap> out;
+  for (size_t a = 0; a < nc; ++a) {
+    if (!planes[a].ok) continue;
+    for (size_t b = a + 1; b < nc; ++b) {
+      if (!planes[b].ok || std::abs(planes[a].n.dot(planes[b].n)) > 0.97) continue;
+      const std::vector<Crossing> xa = crossings(ci, a, planes[b]), xb = crossings(ci, b, planes[a]);
+      // Each crossing of a with the nearest facing crossing of b: the same
+      // boundary point drawn twice (as in find_crossing_conflicts).
+      for (const Crossing& ca : xa) {
+        const Crossing* near = mutual_nearest(ca, xa, xb, min_facing_cos);
+        const double dmin = near ? (ca.x - near->x).norm() : std::numeric_limits<double>::infinity();
+        if (!near || dmin > window_mm) continue;
+        const Eigen::Vector3d nrm = ca.tangent.cross(near->tangent);
+        if (nrm.norm() < kMinCrossingSine) continue;
+        if (grazing(planes[a], planes[b], nrm)) continue;
+        CrossingGap g;
+        g.a = static_cast<int>(a);
+        g.b = static_cast<int>(b);
+        g.sample_a = ca.t < 0.5 ? ca.k0 : ca.k1;
+        g.sample_b = near->t < 0.5 ? near->k0 : near->k1;
+        g.gap_mm = std::abs((ca.x - near->x).dot(nrm.normalized()));
+        g.at = 0.5 * (ca.x + near->x);
+        out.push_back(g);
+      }
+    }
+  }
   return out;
 }
 

@@ -57,6 +57,31 @@ struct CrossingConflict {
 /// find_conflicts with the crossing samples.
 std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in);
 
+/// One place where two contours on intersecting planes cross: contour a
+/// meets plane b near where contour b meets plane a, and how far apart the
+/// two pass across the boundary there (along the cross product of their
+/// tangents). Measured on the contours alone.
+struct CrossingGap {
+  int a = 0, b = 0;                ///< contour indices, a < b
+  int sample_a = 0, sample_b = 0;  ///< the nearer sample of each crossing segment (global index)
+  double gap_mm = 0;
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();  ///< midway between the two crossings
+};
+/// Every crossing of every pair of contours drawn on two different planes,
+/// each crossing of a matched with the crossing of b within window_mm that
+/// is its mutual nearest one facing the same way: `normal` is a unit outward
+/// normal per sample, of any surface near the contours, and the two normals
+/// must agree to a cosine above min_facing_cos (0: the same side; with the
+/// fitted surface's normals 0.5 tells apart two boundary points of a
+/// concave stretch).
+std::vector<CrossingGap> crossing_gaps(const Points& Q, const Samples& samples, const Points& normal, double window_mm,
+                                       double min_facing_cos = 0.0);
+
+/// The drawn points (0-based indices into the contour's input points)
+/// spanning samples [s0, s1] of contour c: the last drawn point at or
+/// before the first sample's arc length, the first at or after the last's.
+std::pair<int, int> input_points(const Samples& s, size_t c, int s0, int s1);
+
 /// The contiguous run of samples of contour c around sample k for which
 /// `in_run` holds (wrapping on closed contours): [first, last] global indices.
 template <class Pred>

@@ -31,8 +31,15 @@ struct Contour {
 };
 
 /// The hand-drawn default contour uncertainty (mm), chosen by the noise
-/// study in docs/validation.md ("Noise").
+/// study in docs/validation.md ("Noise"): used for contours without their
+/// own sigma when the fit cannot estimate one (fewer than 5 crossings of
+/// contours on intersecting planes, e.g. only parallel slices).
 constexpr double kHandDrawnUncertaintyMm = 1.0;
+
+/// FitOptions::uncertainty_mm's default: estimate sigma from the contours'
+/// own disagreement where they cross (docs/method.md, "The smoothing from
+/// the contours").
+constexpr double kEstimateUncertainty = std::numeric_limits<double>::quiet_NaN();
 
 /// The internal (smoothing) springs.
 enum class Smoothing {
@@ -53,7 +60,10 @@ struct FitOptions {
   int max_iterations = 400;         ///< cap on the solver's outer steps per level
   /// Default uncertainty sigma (mm) of contours that do not state their own
   /// (Contour::uncertainty_mm); 0 = exact interpolation (synthetic input).
-  double uncertainty_mm = kHandDrawnUncertaintyMm;
+  /// NaN (the default, kEstimateUncertainty): estimated from where the
+  /// contours cross (FitReport::uncertainty_estimated_mm), or
+  /// kHandDrawnUncertaintyMm where they cross too rarely.
+  double uncertainty_mm = kEstimateUncertainty;
   bool robust = true;               ///< down-weight, point by point, contour stretches that disagree with their neighbours
   double robust_scale_mm = 2.0;     ///< least robust scale (mm): a point's weight falls off beyond max(this, 3 sigma)
   double consensus_window_mm = 15;  ///< crossings of two contours further apart than this are not compared (conflicts)
@@ -88,11 +98,35 @@ struct Conflict {
   int first_point = 0, last_point = 0;
 };
 
+/// A stretch of one contour that counts (almost) nothing in the fit,
+/// because other contours contradict it (docs/method.md, "Robust weights and
+/// conflicts"). One per stretch; the pairs are in FitReport::conflicts.
+struct SetAside {
+  int contour = 0;            ///< id
+  int index = 0;              ///< 0-based position in the input
+  int first_point = 0, last_point = 0;  ///< drawn points [first, last] (0-based; a closed contour's may wrap: first > last)
+  double max_gap_mm = 0;      ///< the largest gap to a contour it disagrees with (where they cross)
+  double distance_mm = 0;     ///< the stretch's largest distance from the fitted surface
+  std::vector<int> against;   ///< ids of the contours it disagrees with, ascending
+};
+
+/// A stretch of a contour with its full weight that the surface did not
+/// reach: further from it than max(2 mm, 4 sigma). Nothing contradicts it;
+/// the fit could not follow it (FitReport::not_reached).
+struct NotReached {
+  int contour = 0;            ///< id
+  int index = 0;              ///< 0-based position in the input
+  int first_point = 0, last_point = 0;  ///< drawn points [first, last] (0-based; a closed contour's may wrap: first > last)
+  double distance_mm = 0;     ///< largest distance from the fitted surface
+  std::string cause;          ///< why, in words, with what may help
+  int suggested_levels = -1;  ///< a Catmull–Clark level count that may reach it (-1: none suggested)
+};
+
 /// What a fit did.
 struct FitReport {
   int iterations = 0;                 ///< all levels, warm-up included
   std::vector<int> iterations_per_level;  ///< base level first
-  bool converged = false;             ///< last level reached tolerance_mm before max_iterations
+  bool converged = false;             ///< every level reached tolerance_mm before max_iterations
   double residual_rms_mm = 0;         ///< RMS distance of the (resampled) contour points to the final surface
   double residual_max_mm = 0;         ///< largest such distance
   double fit_ms = 0;                  ///< wall time of the fit in this process
@@ -100,6 +134,21 @@ struct FitReport {
   std::vector<double> contour_weights;  ///< per input contour: mean robust weight of its points, (0, 1] (1 = agrees everywhere)
   std::vector<double> contour_uncertainty_mm;  ///< per input contour: the sigma used
   std::vector<Conflict> conflicts;    ///< largest gap first
+  /// One entry per stretch that counts less, with the contours it disagrees
+  /// with (the pairs are in `conflicts`), largest gap first.
+  std::vector<SetAside> set_aside;
+  /// Every stretch further from the surface than max(2 mm, 4 sigma) that is
+  /// not set aside (largest distance first): nothing drawn is left in silence.
+  std::vector<NotReached> not_reached;
+  /// Sigma (mm) estimated from the contours' disagreement where they cross
+  /// (NaN if fewer than 5 crossings); used for every contour without its own
+  /// sigma when FitOptions::uncertainty_mm is NaN.
+  double uncertainty_estimated_mm = std::numeric_limits<double>::quiet_NaN();
+  int uncertainty_crossings = 0;      ///< crossings it was measured at
+  /// Where the sigma of contours without their own came from: "estimated",
+  /// "default" (too few crossings: kHandDrawnUncertaintyMm), "option"
+  /// (FitOptions::uncertainty_mm), or "stated" (every contour has its own).
+  std::string uncertainty_source;
   std::vector<std::vector<double>> point_weights;  ///< per input contour, per drawn point: robust weight in [0, 1]
   bool warm_started = false;          ///< started from a previous result (Solver only)
   bool prior_used = false;            ///< the shape prior took part (FitOptions::prior)

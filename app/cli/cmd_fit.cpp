@@ -4,10 +4,11 @@
 // (.mrk.json: one contour per curve). Options come from the session's "fit"
 // object, overridden by --resolution / --levels.
 // Contour uncertainty sigma (mm): a contour's own "uncertainty_mm" wins, then
-// the session's top-level default, then vspring's hand-drawn default
-// (vspring::kHandDrawnUncertaintyMm). --uncertainty MM replaces the session's
-// default (per-contour values still win); --uncertainty 0 fits the contours
-// exactly (synthetic input).
+// the session's top-level default, else it is estimated from where the
+// contours cross (vspring::FitReport::uncertainty_estimated_mm; the
+// hand-drawn default vspring::kHandDrawnUncertaintyMm where they cross too
+// rarely). --uncertainty MM replaces the session's default (per-contour
+// values still win); --uncertainty 0 fits the contours exactly.
 // Prints one summary line, ending ", no conflicts" or ", 2 conflicts
 // (largest 12.3 mm, contours 1 and 4)" (session contour ids); warnings go to
 // stderr as "warning: ...".
@@ -20,14 +21,21 @@
 // (0, 1]; these three in session order), conflicts ([{"contours": [id_a,
 // id_b], "gap_mm", "at": [x, y, z] world LPS mm, "downweighted": id,
 // "points": [first, last] input points of the down-weighted stretch}],
-// largest gap first), warnings, options (the FitOptions used, with
-// uncertainty_mm: the default sigma of contours without their own), session,
-// output, trusmesh_version. Nothing is written unless the fit succeeded.
+// largest gap first), set_aside ([{"contour", "points", "max_gap_mm",
+// "distance_mm", "against": [ids]}], one per stretch that counts less),
+// not_reached ([{"contour", "points", "distance_mm", "cause",
+// "suggested_levels"}]), uncertainty_estimated_mm (null if too few
+// crossings), uncertainty_crossings, uncertainty_source ("estimated",
+// "default", "option", "stated"), warnings, options (the FitOptions used,
+// with uncertainty_mm: the default sigma of contours without their own, null
+// = estimated), session, output, trusmesh_version (io/fit_report.h). Nothing
+// is written unless the fit succeeded.
 #include "app/cli/commands.h"
 
 #include "core/mesh_check.h"
 #include "core/session.h"
 #include "io/atomic_file.h"
+#include "io/fit_report.h"
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
 #include "io/session_image.h"
@@ -104,72 +112,24 @@ std::string summary(const Session& s, const vspring::FitResult& r, const MeshChe
                 static_cast<long>(r.mesh.V.rows()), r.report.iterations, r.report.converged ? "" : " (not converged)",
                 r.report.fit_ms, r.report.residual_rms_mm, check.stats.volume_ml(),
                 check.stats.watertight() ? "watertight" : "NOT watertight", check.self_intersections);
-  return line + conflicts_text(r.report.conflicts);
-}
-
-/// The fit report's "conflicts": ids are the session's contour ids, `at` is
-/// world LPS mm, `points` the first and last input point (0-based, into the
-/// down-weighted contour's "points") of the stretch that counts less.
-nlohmann::ordered_json conflicts_json(const std::vector<vspring::Conflict>& conflicts) {
-  nlohmann::ordered_json out = nlohmann::ordered_json::array();
-  for (const vspring::Conflict& c : conflicts) {
-    nlohmann::ordered_json j;
-    j["contours"] = {c.contour_a, c.contour_b};
-    j["gap_mm"] = c.gap_mm;
-    j["at"] = {c.at.x(), c.at.y(), c.at.z()};
-    j["downweighted"] = c.downweighted;
-    j["points"] = {c.first_point, c.last_point};
-    out.push_back(j);
+  // The conflicts stay last (", no conflicts" ends a clean fit's line).
+  std::string out = line;
+  char more[160];
+  if (r.report.uncertainty_source == "estimated") {
+    std::snprintf(more, sizeof more, ", sigma %.2f mm estimated from %d crossings", r.report.uncertainty_estimated_mm,
+                  r.report.uncertainty_crossings);
+    out += more;
+  } else if (r.report.uncertainty_source == "default") {
+    out += ", sigma: hand-drawn default (too few crossings to estimate it)";
   }
-  return out;
+  if (!r.report.not_reached.empty()) out += ", " + std::to_string(r.report.not_reached.size()) + " stretch(es) not reached";
+  if (!r.report.set_aside.empty()) out += ", " + std::to_string(r.report.set_aside.size()) + " stretch(es) set aside";
+  return out + conflicts_text(r.report.conflicts);
 }
 
 nlohmann::ordered_json report_json(const FitArgs& a, const Session& s, const vspring::FitOptions& options,
                                    const vspring::FitResult& r, const MeshCheck& check, const std::string& prior_name) {
-  nlohmann::ordered_json j;
-  j["quads"] = r.mesh.F.rows();
-  j["triangles"] = 2 * r.mesh.F.rows();  // the shorter-diagonal triangulation (STL, checks)
-  j["vertices"] = r.mesh.V.rows();
-  j["iterations"] = r.report.iterations;
-  j["iterations_per_level"] = r.report.iterations_per_level;
-  j["converged"] = r.report.converged;
-  j["fit_ms"] = r.report.fit_ms;
-  j["residual_rms_mm"] = r.report.residual_rms_mm;
-  j["residual_max_mm"] = r.report.residual_max_mm;
-  j["volume_ml"] = check.stats.volume_ml();
-  j["area_mm2"] = check.stats.area_mm2;
-  j["watertight"] = check.stats.watertight();
-  j["euler"] = check.stats.euler;
-  j["self_intersections"] = check.self_intersections;
-  j["contours"] = s.contours.size();
-  j["contour_points"] = count_points(s);             // as drawn
-  j["resampled_points"] = r.report.contour_points;   // as fitted
-  // Per contour, in session order: its id, the sigma it was fitted with, its
-  // mean robust weight.
-  const size_t n = s.contours.size();
-  std::vector<int> ids(n);
-  std::vector<double> sigma(n);
-  for (size_t i = 0; i < n; ++i) {
-    ids[i] = s.contours[i].id;
-    sigma[i] = r.report.contour_uncertainty_mm.size() == n ? r.report.contour_uncertainty_mm[i]
-                                                           : effective_uncertainty(s, i, options.uncertainty_mm);
-  }
-  j["contour_ids"] = ids;
-  j["contour_uncertainty_mm"] = sigma;
-  j["contour_weights"] = r.report.contour_weights;
-  j["conflicts"] = conflicts_json(r.report.conflicts);
-  j["warnings"] = r.report.warnings;
-  nlohmann::ordered_json prior;
-  prior["model"] = prior_name;
-  prior["weight"] = options.prior_weight;
-  prior["used"] = r.report.prior_used;
-  prior["scale"] = r.report.prior_scale;
-  prior["mode_sd"] = r.report.prior_mode_sd;  // fitted coefficients, in standard deviations of each mode
-  j["prior"] = prior;
-  vspring::FitOptions shown = options;
-  shown.prior = nullptr;  // named in "prior" above (a model file is not a session setting)
-  j["options"] = nlohmann::ordered_json::parse(io::serialize_fit_options(shown));
-  j["options"]["uncertainty_mm"] = options.uncertainty_mm;  // not part of a session's "fit" (the session's default is top level)
+  nlohmann::ordered_json j = io::fit_report_json(s, options, r, check, prior_name);
   j["session"] = a.session;
   j["output"] = a.output;
   j["trusmesh_version"] = version();
@@ -234,8 +194,8 @@ Command add_fit_command(CLI::App& parent) {
   args->uncertainty_opt =
       sub->add_option("--uncertainty", args->uncertainty_mm,
                       "Default contour uncertainty sigma, mm (overrides the session's; a contour's own value still wins; "
-                      "0 = exact interpolation; without it and without a session default: " +
-                          nlohmann::json(vspring::kHandDrawnUncertaintyMm).dump() + " mm, for hand-drawn contours)")
+                      "0 = exact interpolation; without it and without a session default: estimated from where the contours cross, or " +
+                          nlohmann::json(vspring::kHandDrawnUncertaintyMm).dump() + " mm where they cross too rarely)")
           ->type_name("MM")
           ->check(CLI::Validator(
               [](std::string& text) -> std::string {

@@ -430,8 +430,7 @@ Command add_study_command(CLI::App& parent) {
       ->capture_default_str();
   a->uncertainty_opt = app->add_option("--uncertainty", a->uncertainties,
                                        "Contour uncertainty sigmas (mm, >= 0; 0 = exact) the vspring fit assumes, comma "
-                                       "list; vspring runs once per value (default: the fit's default, " +
-                                           gnum(vspring::FitOptions{}.uncertainty_mm) + " mm)")
+                                       "list; vspring runs once per value (default: the fit's default, estimated from where the contours cross)")
                            ->delimiter(',')
                            ->check(sigma_mm());
   app->add_flag("--dice", a->dice, "Also score Dice (0.25 mm voxels; slower)");

@@ -23,6 +23,7 @@ add_library(trusmesh_studio STATIC
   fit_benchmark.cpp
   fit_overlays.cpp
   fit_panel.cpp
+  wheel_guard.cpp
   fit_worker.cpp
   live_fit.cpp
   export_actions.cpp

@@ -5,6 +5,7 @@
 #include "io/shape_model_io.h"
 
 #include <QCheckBox>
+#include <QColor>
 #include <QDoubleSpinBox>
 #include <QEvent>
 #include <QFontMetrics>
@@ -21,6 +22,7 @@
 #include <QVBoxLayout>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace trusmesh::studio {
@@ -120,7 +122,15 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
   uncertainty_note_->setObjectName("fitUncertaintyNote");
   uncertainty_note_->setWordWrap(true);
   uncertainty_note_->setStyleSheet("color: #808080;");
-  sf->addRow(tr("Uncertainty σ"), uncertainty_);
+  uncertainty_auto_ = new QCheckBox(tr("from the contours"), settings);
+  uncertainty_auto_->setObjectName("fitUncertaintyAuto");
+  uncertainty_auto_->setToolTip(tr("Estimate σ from the contours themselves: how far apart they pass where two contours "
+                                   "on different slices cross (0 for exact cuts, about 1 mm for a hand that errs by "
+                                   "1 mm). Off: the σ in the box."));
+  auto* urow = new QHBoxLayout;
+  urow->addWidget(uncertainty_auto_);
+  urow->addWidget(uncertainty_, 1);
+  sf->addRow(tr("Uncertainty σ"), urow);
   sf->addRow(QString(), uncertainty_note_);
   defaults_ = new QPushButton(tr("Defaults"), settings);
   defaults_->setObjectName("fitDefaults");
@@ -236,10 +246,22 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
     connect(s, qOverload<double>(&QDoubleSpinBox::valueChanged), this, &FitPanel::edited);
   connect(prior_, &QCheckBox::toggled, this, &FitPanel::edited);
   connect(uncertainty_, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this](double mm) {
-    if (!syncing_) emit uncertaintyEdited(mm);
+    if (!syncing_ && !uncertainty_auto_->isChecked()) emit uncertaintyEdited(mm);
+  });
+  connect(uncertainty_auto_, &QCheckBox::toggled, this, [this](bool on) {
+    uncertainty_->setEnabled(!on);
+    if (syncing_) return;
+    // Off: the estimate shown becomes the session's sigma (undoable); on:
+    // the session states none again.
+    if (on) emit uncertaintyEdited(std::nullopt);
+    else emit uncertaintyEdited(uncertainty_->value());
   });
   auto activated = [this](QListWidgetItem* item) {
-    if (!syncing_ && item) emit conflictActivated(item->data(Qt::UserRole).toInt());
+    if (syncing_ || !item) return;
+    const int pair = item->data(Qt::UserRole).toInt();
+    if (pair >= 0) emit conflictActivated(pair);
+    else emit stretchActivated(item->data(Qt::UserRole + 1).toInt(), item->data(Qt::UserRole + 2).toInt(),
+                               item->data(Qt::UserRole + 3).toInt());
   };
   // A click on another item, or the arrow keys, make it current; a click on
   // the current one shows it again (after the plane was moved away).
@@ -274,15 +296,51 @@ FitPanel::FitPanel(QWidget* parent) : QWidget(parent) {
 
 void FitPanel::setUncertainty(std::optional<double> session_mm, double fallback_mm, int own) {
   syncing_ = true;
-  const double mm = session_mm.value_or(fallback_mm);
-  uncertainty_->setMaximum(std::max(kMaxUncertaintyMm, mm));
-  uncertainty_->setValue(mm);
-  QStringList note;
-  if (!session_mm) note << tr("hand-drawn default");
-  if (own > 0) note << (own == 1 ? tr("1 contour states its own") : tr("%1 contours state their own").arg(own));
+  const bool estimate = !session_mm && std::isnan(fallback_mm);
+  const double shown = estimate ? (std::isfinite(estimate_mm_) ? estimate_mm_ : vspring::kHandDrawnUncertaintyMm)
+                                : session_mm.value_or(fallback_mm);
+  uncertainty_->setMaximum(std::max(kMaxUncertaintyMm, shown));
+  uncertainty_->setValue(shown);
+  uncertainty_auto_->setChecked(estimate);
+  uncertainty_->setEnabled(!estimate);
+  own_note_.clear();
+  if (!session_mm && !estimate) own_note_ << tr("hand-drawn default");
+  if (own > 0) own_note_ << (own == 1 ? tr("1 contour states its own") : tr("%1 contours state their own").arg(own));
+  updateUncertaintyNote();
+  syncing_ = false;
+}
+
+void FitPanel::showUncertaintyEstimate(const vspring::FitReport& r) {
+  estimate_mm_ = r.uncertainty_estimated_mm;
+  if (r.uncertainty_source == "estimated")
+    estimate_text_ = tr("estimated from the contours: %1 mm (%2 crossings)")
+                         .arg(r.uncertainty_estimated_mm, 0, 'f', 2)
+                         .arg(r.uncertainty_crossings);
+  else if (r.uncertainty_source == "default")
+    estimate_text_ = tr("too few crossings to estimate it (%1): the hand-drawn default %2 mm")
+                         .arg(r.uncertainty_crossings)
+                         .arg(vspring::kHandDrawnUncertaintyMm, 0, 'f', 1);
+  else if (std::isfinite(r.uncertainty_estimated_mm))
+    estimate_text_ = tr("the contours' crossings suggest %1 mm").arg(r.uncertainty_estimated_mm, 0, 'f', 2);
+  else
+    estimate_text_.clear();
+  if (uncertainty_auto_->isChecked()) {
+    syncing_ = true;
+    const double shown = std::isfinite(estimate_mm_) && r.uncertainty_source == "estimated" ? estimate_mm_
+                                                                                             : vspring::kHandDrawnUncertaintyMm;
+    uncertainty_->setMaximum(std::max(kMaxUncertaintyMm, shown));
+    uncertainty_->setValue(shown);
+    syncing_ = false;
+  }
+  updateUncertaintyNote();
+}
+
+void FitPanel::updateUncertaintyNote() {
+  QStringList note = own_note_;
+  if (!estimate_text_.isEmpty()) note.prepend(estimate_text_);
+  else if (uncertainty_auto_->isChecked()) note.prepend(tr("estimated from the contours at the next fit"));
   uncertainty_note_->setText(note.join("; "));
   uncertainty_note_->setVisible(!note.isEmpty());
-  syncing_ = false;
 }
 
 void FitPanel::setSettings(const vspring::FitOptions& o) {
@@ -375,7 +433,8 @@ void FitPanel::showOutcome(const FitOutcome& o, double shown_ms) {
   time_->setText(QString::asprintf("fit %.1f ms; on screen %.0f ms after the edit", r.fit_ms, shown_ms));
   next_->setEnabled(true);
   setWarnings(o.warnings);
-  showConflicts(r.conflicts);
+  showUncertaintyEstimate(r);
+  showStretches(r);
 }
 
 void FitPanel::showGuidance(double unsupported_mm2, double surface_mm2, const QString& change) {
@@ -402,29 +461,109 @@ QString FitPanel::conflictText(const vspring::Conflict& c) {
       .arg(c.downweighted);
 }
 
+QString FitPanel::setAsideText(const vspring::SetAside& a) {
+  const int n = static_cast<int>(a.against.size());
+  return tr("contour %1, points %2–%3: disagrees with %4 by up to %5 mm")
+      .arg(a.contour)
+      .arg(a.first_point + 1)
+      .arg(a.last_point + 1)
+      .arg(n == 1 ? tr("contour %1").arg(a.against.front()) : tr("%1 contours").arg(n))
+      .arg(a.max_gap_mm, 0, 'f', 1);
+}
+
+QString FitPanel::notReachedText(const vspring::NotReached& u) {
+  return tr("contour %1, points %2–%3: not reached, %4 mm off the surface")
+      .arg(u.contour)
+      .arg(u.first_point + 1)
+      .arg(u.last_point + 1)
+      .arg(u.distance_mm, 0, 'f', 1);
+}
+
+std::vector<vspring::SetAside> FitPanel::stretches_of(const vspring::FitReport& r) {
+  if (!r.set_aside.empty() || r.conflicts.empty()) return r.set_aside;
+  std::vector<vspring::SetAside> out;
+  for (const vspring::Conflict& c : r.conflicts) {
+    const int other = c.downweighted == c.contour_a ? c.contour_b : c.contour_a;
+    auto it = std::find_if(out.begin(), out.end(), [&](const vspring::SetAside& a) {
+      return a.contour == c.downweighted && c.first_point <= a.last_point && c.last_point >= a.first_point;
+    });
+    if (it == out.end()) {
+      vspring::SetAside a;
+      a.contour = c.downweighted;
+      a.index = c.downweighted_index;
+      a.first_point = c.first_point;
+      a.last_point = c.last_point;
+      out.push_back(a);
+      it = out.end() - 1;
+    }
+    it->first_point = std::min(it->first_point, c.first_point);
+    it->last_point = std::max(it->last_point, c.last_point);
+    it->max_gap_mm = std::max(it->max_gap_mm, c.gap_mm);
+    if (std::find(it->against.begin(), it->against.end(), other) == it->against.end()) it->against.push_back(other);
+  }
+  for (vspring::SetAside& a : out) std::sort(a.against.begin(), a.against.end());
+  return out;
+}
+
 void FitPanel::showConflicts(const std::vector<vspring::Conflict>& conflicts) {
+  vspring::FitReport r;
+  r.conflicts = conflicts;
+  showStretches(r);
+}
+
+void FitPanel::showStretches(const vspring::FitReport& r) {
   syncing_ = true;
   conflicts_->clear();
-  for (size_t i = 0; i < conflicts.size(); ++i) {
-    const vspring::Conflict& c = conflicts[i];
-    auto* item = new QListWidgetItem(conflictText(c), conflicts_);
-    item->setData(Qt::UserRole, static_cast<int>(i));
-    item->setToolTip(tr("Contours %1 and %2 pass %3 mm apart near (%4, %5, %6) mm, more than their uncertainties "
-                        "allow. Points %7–%8 of contour %9 count less in the fit. Click to select both and show "
-                        "the stretch.")
-                         .arg(c.contour_a)
-                         .arg(c.contour_b)
-                         .arg(c.gap_mm, 0, 'f', 1)
-                         .arg(c.at.x(), 0, 'f', 1)
-                         .arg(c.at.y(), 0, 'f', 1)
-                         .arg(c.at.z(), 0, 'f', 1)
-                         .arg(c.first_point + 1)
-                         .arg(c.last_point + 1)
-                         .arg(c.downweighted));
+  row_pairs_.clear();
+  const std::vector<vspring::SetAside> aside = stretches_of(r);
+  for (const vspring::SetAside& a : aside) {
+    auto* item = new QListWidgetItem(setAsideText(a), conflicts_);
+    // The pair to show for it: the largest conflict that down-weights this
+    // stretch (conflicts are largest first), if any.
+    int pair = -1;
+    for (size_t i = 0; i < r.conflicts.size() && pair < 0; ++i) {
+      const vspring::Conflict& c = r.conflicts[i];
+      if (c.downweighted == a.contour && c.first_point <= a.last_point && c.last_point >= a.first_point) pair = static_cast<int>(i);
+    }
+    item->setData(Qt::UserRole, pair);
+    item->setData(Qt::UserRole + 1, a.contour);
+    item->setData(Qt::UserRole + 2, a.first_point);
+    item->setData(Qt::UserRole + 3, a.last_point);
+    row_pairs_.push_back(pair);
+    QStringList ids;
+    for (int id : a.against) ids << QString::number(id);
+    QString tip = tr("Points %1–%2 of contour %3 count less in the fit: where it crosses contour(s) %4 the two pass up "
+                     "to %5 mm apart, more than their uncertainties allow, and the others agree with them.")
+                      .arg(a.first_point + 1)
+                      .arg(a.last_point + 1)
+                      .arg(a.contour)
+                      .arg(ids.join(", "))
+                      .arg(a.max_gap_mm, 0, 'f', 1);
+    QStringList pairs;
+    for (const vspring::Conflict& c : r.conflicts)
+      if (c.downweighted == a.contour && c.first_point <= a.last_point && c.last_point >= a.first_point) pairs << conflictText(c);
+    if (!pairs.isEmpty()) tip += "\n" + pairs.join("\n");
+    item->setToolTip(tip + "\n" + tr("Click to select the contours and show the stretch."));
   }
-  conflicts_box_->setTitle(conflicts.empty() ? tr("Conflicts") : tr("Conflicts (%1)").arg(conflicts.size()));
-  no_conflicts_->setVisible(conflicts.empty());
-  conflicts_->setVisible(!conflicts.empty());
+  for (const vspring::NotReached& u : r.not_reached) {
+    auto* item = new QListWidgetItem(notReachedText(u), conflicts_);
+    item->setData(Qt::UserRole, -1);
+    item->setData(Qt::UserRole + 1, u.contour);
+    item->setData(Qt::UserRole + 2, u.first_point);
+    item->setData(Qt::UserRole + 3, u.last_point);
+    item->setForeground(QColor(0xc0, 0x70, 0x00));
+    row_pairs_.push_back(-1);
+    item->setToolTip(tr("Nothing contradicts points %1–%2 of contour %3, yet the surface passes up to %4 mm from them: %5.")
+                         .arg(u.first_point + 1)
+                         .arg(u.last_point + 1)
+                         .arg(u.contour)
+                         .arg(u.distance_mm, 0, 'f', 1)
+                         .arg(QString::fromStdString(u.cause)));
+  }
+  const int rows = conflicts_->count();
+  conflicts_box_->setTitle(rows == 0 ? tr("Conflicts") : tr("Conflicts (%1)").arg(rows));
+  no_conflicts_->setVisible(rows == 0);
+  conflicts_->setVisible(rows > 0);
   conflict_rows_width_ = -1;
   fitConflictRows();
   syncing_ = false;
@@ -432,11 +571,16 @@ void FitPanel::showConflicts(const std::vector<vspring::Conflict>& conflicts) {
 
 void FitPanel::setCurrentConflict(int index) {
   syncing_ = true;
-  if (index < 0 || index >= conflicts_->count()) {
+  // The row that shows conflict `index` (several pairs may share a row).
+  int row = -1;
+  for (size_t i = 0; index >= 0 && i < row_pairs_.size() && row < 0; ++i)
+    if (row_pairs_[i] == index) row = static_cast<int>(i);
+  if (row < 0 && index >= 0 && index < static_cast<int>(row_pairs_.size()) && row_pairs_[static_cast<size_t>(index)] < 0) row = -1;
+  if (row < 0) {
     conflicts_->setCurrentRow(-1);
     conflicts_->clearSelection();
   } else {
-    conflicts_->setCurrentRow(index);
+    conflicts_->setCurrentRow(row);
   }
   syncing_ = false;
 }

@@ -23,8 +23,10 @@
 
 #include "vspring/deform.h"
 
+#include <QStringList>
 #include <QWidget>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,7 +56,13 @@ class FitPanel : public QWidget {
   /// Shows the session's default uncertainty (no uncertaintyEdited()):
   /// `session_mm`, or when unset `fallback_mm` marked as the hand-drawn
   /// default; `own` contours state their own sigma.
+  /// With `fallback_mm` NaN (the fit's default) and no session sigma, the
+  /// panel is in "estimate from the contours" mode: the box is off and
+  /// shows the last fit's estimate (showUncertaintyEstimate).
   void setUncertainty(std::optional<double> session_mm, double fallback_mm, int own = 0);
+  /// The last fit's estimate of sigma from the contours' crossings
+  /// ("estimated from the contours: 0.90 mm"), or why there is none.
+  void showUncertaintyEstimate(const vspring::FitReport& report);
 
   /// A fit is running for the newest edit.
   void showFitting();
@@ -64,13 +72,25 @@ class FitPanel : public QWidget {
   void showNothing(const QString& why);
   /// The unsupported area and its change text ("" for none).
   void showGuidance(double unsupported_mm2, double surface_mm2, const QString& change);
-  /// Lists these conflicts (showOutcome() lists the result's; none: "no
-  /// conflicts"); no item is current afterwards.
+  /// Lists the stretches of a result that the fit set aside, one row each
+  /// ("contour 3, points 333–647: disagrees with 9 contours by up to
+  /// 11.4 mm"), then those it did not reach; none: "no conflicts". No item is
+  /// current afterwards. A report without set_aside entries (an older
+  /// result) has its conflicts grouped by stretch (stretches_of).
+  void showStretches(const vspring::FitReport& report);
+  /// showStretches of a report with only these conflicts.
   void showConflicts(const std::vector<vspring::Conflict>& conflicts);
-  /// Makes conflict `index` the list's current item (-1: none), no conflictActivated().
+  /// Makes the row of conflict `index` the list's current item (-1: none), no conflictActivated().
   void setCurrentConflict(int index);
-  /// The list's text for a conflict: "contours 1 and 4: 12.3 mm (4 counts less)".
+  /// The list's text for a pair: "contours 1 and 4: 12.3 mm (4 counts less)" (tooltips).
   static QString conflictText(const vspring::Conflict& c);
+  /// The list's text for a set-aside stretch.
+  static QString setAsideText(const vspring::SetAside& a);
+  /// The list's text for a stretch the surface did not reach.
+  static QString notReachedText(const vspring::NotReached& n);
+  /// The set-aside stretches of a report: its set_aside, or (empty) its
+  /// conflicts grouped by down-weighted contour and overlapping points.
+  static std::vector<vspring::SetAside> stretches_of(const vspring::FitReport& report);
 
   QSpinBox* resolutionSpin() const { return resolution_; }
   QSpinBox* levelsSpin() const { return levels_; }
@@ -81,8 +101,10 @@ class FitPanel : public QWidget {
   QCheckBox* priorCheck() const { return prior_; }
   QDoubleSpinBox* priorWeightSpin() const { return prior_weight_; }
   QDoubleSpinBox* uncertaintySpin() const { return uncertainty_; }
-  /// "hand-drawn default" while the session states no default sigma.
+  /// "estimated from the contours: 0.90 mm" while the session states no default sigma.
   QLabel* uncertaintyNote() const { return uncertainty_note_; }
+  /// On: sigma is estimated from the contours (the session states none).
+  QCheckBox* uncertaintyAutoCheck() const { return uncertainty_auto_; }
   QGroupBox* conflictsBox() const { return conflicts_box_; }
   QListWidget* conflictList() const { return conflicts_; }
   QLabel* noConflictsLabel() const { return no_conflicts_; }
@@ -113,8 +135,11 @@ class FitPanel : public QWidget {
   /// Defaults: these settings (the panel's five at their defaults) and the
   /// uncertainty unset, as one change.
   void defaultsRequested(const vspring::FitOptions& options);
-  /// The user clicked (or moved the list to) conflict `index` of the shown result.
+  /// The user clicked (or moved the list to) a row: the set-aside stretch of
+  /// conflict `index` of the shown result (index >= 0), or the stretch
+  /// (contour id, drawn points first..last) with no pair behind it.
   void conflictActivated(int index);
+  void stretchActivated(int contour, int first_point, int last_point);
   void nextPlaneRequested();
   /// Play (or stop) the last cold fit's convergence M0 -> Mf in the 3D view.
   void convergenceRequested();
@@ -129,6 +154,9 @@ class FitPanel : public QWidget {
   void setWarnings(const std::vector<std::string>& warnings);
   void fitConflictRows();  // item heights for the wrapped text at the list's width, and the list's height
   bool eventFilter(QObject* watched, QEvent* event) override;
+  void updateUncertaintyNote();
+  QStringList own_note_;
+  std::vector<int> row_pairs_;  // per list row: the conflict it shows (-1: a stretch with no pair)
 
   vspring::FitOptions shown_;
   bool syncing_ = false;
@@ -140,7 +168,10 @@ class FitPanel : public QWidget {
   QCheckBox* prior_;
   QDoubleSpinBox* prior_weight_;
   QDoubleSpinBox* uncertainty_;
+  QCheckBox* uncertainty_auto_;
   QLabel* uncertainty_note_;
+  double estimate_mm_ = std::numeric_limits<double>::quiet_NaN();  // the last fit's estimate
+  QString estimate_text_;
   QLabel* quads_;
   QPushButton* defaults_;
   QLabel* state_;

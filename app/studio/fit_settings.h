@@ -5,9 +5,14 @@
 #include "core/session.h"
 #include "vspring/deform.h"
 
+#include <cmath>
 #include <vector>
 
 namespace trusmesh::studio {
+
+/// Two sigmas are the same setting: equal, or both NaN (estimated from the
+/// contours, vspring::kEstimateUncertainty).
+inline bool same_sigma(double a, double b) { return std::isnan(a) ? std::isnan(b) : a == b; }
 
 /// Whether two FitOptions agree in every field a fit uses (smoothing and all
 /// numbers, the default uncertainty and the shape prior (by model pointer)
@@ -18,7 +23,7 @@ inline bool same_fit_settings(const vspring::FitOptions& a, const vspring::FitOp
          a.external_spring == b.external_spring && a.sample_spacing_mm == b.sample_spacing_mm &&
          a.tolerance_mm == b.tolerance_mm && a.max_iterations == b.max_iterations && a.robust == b.robust &&
          a.robust_scale_mm == b.robust_scale_mm && a.consensus_window_mm == b.consensus_window_mm &&
-         a.uncertainty_mm == b.uncertainty_mm && a.prior == b.prior && a.prior_weight == b.prior_weight;
+         same_sigma(a.uncertainty_mm, b.uncertainty_mm) && a.prior == b.prior && a.prior_weight == b.prior_weight;
 }
 
 /// Whether two contour sets are the same fit input (order, ids, closedness,

@@ -96,6 +96,8 @@ LiveFit::LiveFit(SliceCoordinator* coordinator, SessionModel* model, SliceViewWi
   connect(panel_, &FitPanel::defaultsRequested, this,
           [this](const vspring::FitOptions& o) { model_->setFitSettings(o, std::nullopt); });
   connect(panel_, &FitPanel::conflictActivated, this, [this](int index) { showConflict(index); });
+  connect(panel_, &FitPanel::stretchActivated, this,
+          [this](int contour, int first, int last) { showStretch(contour, first, last); });
   connect(panel_, &FitPanel::nextPlaneRequested, this, [this] { goToNextPlane(); });
   connect(panel_, &FitPanel::convergenceRequested, this, [this] {
     if (playingConvergence())
@@ -323,11 +325,29 @@ void LiveFit::clearConflict() {
   volume_->scheduleRender();
 }
 
+bool LiveFit::showStretch(int contour, int first_point, int last_point) {
+  if (!shown_ || !shown_->ok()) return false;
+  // A stretch with no pair behind it (a not-reached one): shown as a
+  // "conflict" of the contour with itself, so that marking and clearing
+  // work the same way.
+  vspring::Conflict c;
+  c.contour_a = c.contour_b = c.downweighted = contour;
+  c.downweighted_index = -1;
+  for (size_t i = 0; i < shown_->contours.size(); ++i)
+    if (shown_->contours[i].id == contour) c.downweighted_index = static_cast<int>(i);
+  c.first_point = first_point;
+  c.last_point = last_point;
+  return showConflictValue(c, -1);
+}
+
 bool LiveFit::showConflict(int index) {
   if (!shown_ || !shown_->ok() || index < 0 || index >= static_cast<int>(shown_->fit.report.conflicts.size()))
     return false;
+  return showConflictValue(shown_->fit.report.conflicts[static_cast<size_t>(index)], index);
+}
+
+bool LiveFit::showConflictValue(const vspring::Conflict& c, int index) {
   const auto o = shown_;  // kept alive through the signals below
-  const vspring::Conflict& c = o->fit.report.conflicts[static_cast<size_t>(index)];
   const Contour* k = downweighted_contour(*o, c);
   if (!k) return false;
   conflict_ = c;  // first: the selection below keeps it
@@ -350,11 +370,17 @@ bool LiveFit::showConflict(int index) {
   // Centre the view on the stretch (the plane stays the contour's).
   const auto& st = mark_->stretch();
   if (!st.empty()) slice_->centerOn(coord_->plane().to_plane(st[st.size() / 2]));
-  emit message(tr("Conflict: contours %1 and %2 pass %3 mm apart; the dashed red stretch of contour %4 counts less")
-                   .arg(c.contour_a)
-                   .arg(c.contour_b)
-                   .arg(c.gap_mm, 0, 'f', 1)
-                   .arg(c.downweighted));
+  if (c.contour_a == c.contour_b)
+    emit message(tr("Contour %1, points %2-%3 (dashed red): the surface did not reach them")
+                     .arg(c.contour_a)
+                     .arg(c.first_point + 1)
+                     .arg(c.last_point + 1));
+  else
+    emit message(tr("Conflict: contours %1 and %2 pass %3 mm apart; the dashed red stretch of contour %4 counts less")
+                     .arg(c.contour_a)
+                     .arg(c.contour_b)
+                     .arg(c.gap_mm, 0, 'f', 1)
+                     .arg(c.downweighted));
   return true;
 }
 

@@ -74,10 +74,19 @@ class LiveFit : public QObject {
   /// centred on its down-weighted stretch, and marks that stretch in both
   /// views. False (and nothing changes) if there is no such conflict.
   bool showConflict(int index);
+  /// A stretch of contour `contour` (drawn points first..last) with no pair
+  /// behind it, e.g. one the surface did not reach: selects the contour,
+  /// moves the slice to it and marks the stretch. False if not shown.
+  bool showStretch(int contour, int first_point, int last_point);
   /// The conflict marked now (one of shown()'s), or nullopt.
   const std::optional<vspring::Conflict>& markedConflict() const { return conflict_; }
   /// Removes the mark (the selection stays).
   void clearConflict();
+
+ private:
+  bool showConflictValue(const vspring::Conflict& c, int index);
+
+ public:
 
   /// The seed's Fig. 14c: shows the shown cold fit's convergence frames
   /// (FitOutcome::convergence, M0 -> Mf) one after another in the 3D view,

@@ -5,6 +5,7 @@
 // a few dozen lines of Qt wiring with no logic of its own; the logic lives
 // in core/, app/studio/model/ and the views and controllers it connects.
 #include "app/studio/main_window.h"
+#include "app/studio/wheel_guard.h"
 
 #include "app/studio/export_actions.h"
 #include "app/studio/recovery.h"
@@ -165,6 +166,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   updateTitle();
   updateStrokeActions();
   updatePlaneStatus();
+  // The panels' spin boxes and sliders take the wheel only with focus: a
+  // wheel over the Fit panel scrolls it (issue 20: it used to set sigma).
+  guard_wheel(this);
   resize(1600, 1000);
 }
 
