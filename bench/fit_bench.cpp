@@ -11,7 +11,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <cmath>
 
 namespace {
 
@@ -104,6 +107,47 @@ void BM_Fit30Partial(benchmark::State& state) {
   state.counters["converged"] = r.report.converged;
 }
 BENCHMARK(BM_Fit30Partial)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Issue 20: the same on several shapes, never one (arg 0: shape; 1: levels):
+// 0 the prostate-like shape, 1 a rotated 45 x 35 x 30 mm ellipsoid, 2 a
+// lobed BPH-like shape, 3 a 40 mm sphere; clean, sigma estimated.
+std::vector<vspring::Contour> partial_on(int shape, int n) {
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, -1, 2).normalized()).toRotationMatrix();
+  static const std::vector<vspring::TriMesh> truths = {
+      trusmesh::shape_mesh(trusmesh::prostate_like_shape({10, -20, 35}), 64),
+      trusmesh::shape_mesh(trusmesh::ellipsoid_shape(Eigen::Vector3d::Zero(), {22.5, 17.5, 15}, rot), 64),
+      trusmesh::shape_mesh(trusmesh::StarShape{Eigen::Vector3d::Zero(),
+                                               [](const Eigen::Vector3d& d) {
+                                                 return 19.0 + 3.5 * std::exp(-8 * (d - Eigen::Vector3d(0.8, 0, 0.3).normalized()).squaredNorm()) +
+                                                        3.5 * std::exp(-8 * (d - Eigen::Vector3d(-0.8, 0, 0.3).normalized()).squaredNorm()) +
+                                                        4.0 * std::exp(-10 * (d - Eigen::Vector3d(0, -0.4, 1).normalized()).squaredNorm());
+                                               }},
+                           64),
+      trusmesh::shape_mesh(trusmesh::ellipsoid_shape(Eigen::Vector3d::Zero(), {20, 20, 20}), 64)};
+  trusmesh::SampleOptions s;
+  s.scheme = trusmesh::Scheme::ObliquePartial;
+  s.count = n;
+  s.seed = 1;
+  trusmesh::Session session;
+  session.contours = trusmesh::sample_contours(truths[static_cast<size_t>(shape)], s);
+  session.contours.resize(std::min<size_t>(session.contours.size(), static_cast<size_t>(n)));
+  return trusmesh::to_fit_input(session);
+}
+
+void BM_Fit30PartialShapes(benchmark::State& state) {
+  const auto cs = partial_on(static_cast<int>(state.range(0)), 30);
+  vspring::FitOptions o;
+  o.levels = static_cast<int>(state.range(1));
+  vspring::FitResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  report(state, r, cs);
+  state.counters["converged"] = r.report.converged;
+  state.counters["sigma"] = r.report.uncertainty_estimated_mm;
+}
+BENCHMARK(BM_Fit30PartialShapes)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->ArgNames({"shape", "levels"})
+    ->Unit(benchmark::kMillisecond);
 
 // Issue 11: the anatomical prior (the shipped model) costs at most 1.5x a
 // fit without it. 10 and 30 partial contours at the default 1,536 quads,

@@ -10,6 +10,7 @@
 #include "vspring/nearest_points.h"
 
 #include <Eigen/QR>
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
@@ -40,6 +41,8 @@ constexpr int kAndersonWindow = 3;
 /// current scale moved no vertex by more than this many mean edge lengths
 /// (or 10 tolerances): the fit has settled at that scale.
 constexpr double kGncSettleEdges = 0.02;
+/// Relative residual at which the conjugate-gradient solve of a step stops.
+constexpr double kSolveTolerance = 1e-10;
 /// Steps without a smaller solver step after which the trust radius halves.
 constexpr int kStallSteps = 8;
 
@@ -84,6 +87,13 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
   Eigen::VectorXd d(nv);
   StepSystem sys;
   Eigen::SparseMatrix<double> H(nv, nv);
+  // The step's system is solved by conjugate gradients (Jacobi
+  // preconditioner, relative residual 1e-10): at 1,536 quads it costs 28 %
+  // less than refactorising by SimplicialLDLT every step, with the same
+  // surface to 0.000 mm (docs/performance.md, "Issue 20"). LDLT stays the
+  // fallback should CG not converge.
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
+  cg.setTolerance(kSolveTolerance);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
   bool analysed = false;
   // The matrix's pattern is fixed for the level, so that it is analysed
@@ -143,13 +153,17 @@ LevelStats solve_level(QuadMesh& m, const Problem& pb, SolveState& st, const Fit
     const PriorRest rest{prior ? &prior_target : nullptr, prior ? &prior_normals : nullptr, prior ? &prior_rest : nullptr};
     assemble_step(m, N, topo, pb, st, o, robust, true, lambda1, edge, rest, pattern, sys);
     H.setFromTriplets(sys.trip.begin(), sys.trip.end());
-    if (!analysed) {
-      ldlt.analyzePattern(H);
-      analysed = true;
+    cg.compute(H);
+    d = cg.solve(sys.rhs);
+    if (cg.info() != Eigen::Success) {
+      if (!analysed) {
+        ldlt.analyzePattern(H);
+        analysed = true;
+      }
+      ldlt.factorize(H);
+      if (ldlt.info() != Eigen::Success) break;
+      d = ldlt.solve(sys.rhs);
     }
-    ldlt.factorize(H);
-    if (ldlt.info() != Eigen::Success) break;
-    d = ldlt.solve(sys.rhs);
     const double dmax = d.cwiseAbs().maxCoeff();
     if (!std::isfinite(dmax)) break;
     const double scale = dmax > radius ? radius / dmax : 1.0;

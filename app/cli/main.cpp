@@ -1,6 +1,7 @@
 // trusmesh — the command line. One function per subcommand (cmd_*.cpp, see
 // commands.h); this file parses the arguments and turns errors into exit
 // codes: 2 and one "error: ..." line on stderr for bad input.
+#include "app/memory_policy.h"
 #include "app/cli/commands.h"
 
 #include "io/atomic_file.h"
@@ -50,6 +51,7 @@ std::string one_line(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  trusmesh::keep_freed_memory();  // app/memory_policy.h
   using namespace trusmesh::cli;
   CLI::App app{"trusmesh: watertight surfaces from 3D contour polylines (V-Spring). World LPS, mm.", "trusmesh"};
   app.set_version_flag("--version", "trusmesh " + version());

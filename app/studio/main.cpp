@@ -2,6 +2,7 @@
 //                 [--benchmark-reslice N] [--benchmark-fit N] [--size WxH]
 //                 [--import-markups FILE.mrk.json] [--recovery ask|restore|discard] [--multisamples N]
 //                 [--speckle off|median|curvature|anisotropic]
+#include "app/memory_policy.h"
 #include "app/studio/benchmark.h"
 #include "app/studio/fit_benchmark.h"
 #include "app/studio/live_fit.h"
@@ -29,6 +30,7 @@
 using trusmesh::studio::MainWindow;
 
 int main(int argc, char** argv) {
+  trusmesh::keep_freed_memory();  // app/memory_policy.h
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   // Qt's X11 platform plugin takes "-session ID" / "--session ID" (X session
   // management) out of argv inside QApplication, before the parser below
