@@ -31,6 +31,7 @@
 //   coverage    — the truth's cut where visible (the same query), within
 //                 1.5 mm of a returned point
 #include "core/assist.h"
+#include "core/assist_score.h"
 #include "core/boundary_detector.h"
 #include "core/evaluate.h"
 #include "core/mesh_slicer.h"

@@ -24,12 +24,11 @@
 //   world  — LPS mm (core/volume.h): BeamModel, ProposedRun::world, priors cut from meshes
 //   plane  — (u, v) mm on the SlicePlane (core/slice_plane.h): priors, the
 //            SliceGrid, ProposedRun::plane, BoundaryTrace
-//   pixel  — (i, j) of the SliceImage's grid, j = 0 at the bottom (core/slice_view.h SliceGrid)
+//   pixel  — (i, j) of the SliceImage's grid, j = 0 at the bottom (core/slice_plane.h SliceGrid)
 #pragma once
 
 #include "core/mesh_slicer.h"
 #include "core/slice_plane.h"
-#include "core/slice_view.h"
 #include "core/volume.h"
 
 #include <Eigen/Core>

@@ -1,13 +1,18 @@
 #include "core/contour_list.h"
 
-#include "core/drawing_tool.h"
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace trusmesh {
+
+double polyline_length(const std::vector<Eigen::Vector3d>& points, bool closed) {
+  double len = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) len += (points[i] - points[i - 1]).norm();
+  if (closed && points.size() > 2) len += (points.front() - points.back()).norm();
+  return len;
+}
 
 std::vector<ContourRow> contour_rows(const Session& session, const VoxelGrid* grid, const std::set<int>& hidden) {
   std::vector<ContourRow> rows;

@@ -26,6 +26,9 @@ struct ContourRow {
   bool visible = true;
 };
 
+/// Length (mm) of a polyline, including the closing segment if `closed`.
+double polyline_length(const std::vector<Eigen::Vector3d>& points, bool closed);
+
 /// The rows, in session order. `hidden` holds the ids of hidden contours.
 std::vector<ContourRow> contour_rows(const Session& session, const VoxelGrid* grid, const std::set<int>& hidden);
 

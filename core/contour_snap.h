@@ -18,7 +18,6 @@
 
 #include "core/boundary_detector.h"
 #include "core/slice_plane.h"
-#include "core/slice_view.h"
 #include "core/volume.h"
 
 #include <Eigen/Core>

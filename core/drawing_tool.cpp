@@ -76,13 +76,6 @@ void DrawingTool::cancel() {
   pressed_ = dragging_ = freehand_from_empty_ = false;
 }
 
-double polyline_length(const std::vector<Eigen::Vector3d>& points, bool closed) {
-  double len = 0;
-  for (std::size_t i = 1; i < points.size(); ++i) len += (points[i] - points[i - 1]).norm();
-  if (closed && points.size() > 2) len += (points.front() - points.back()).norm();
-  return len;
-}
-
 Contour stroke_to_contour(const Stroke& stroke, const SlicePlane& plane, int id) {
   Contour c;
   c.id = id;

@@ -77,9 +77,6 @@ class DrawingTool {
   Eigen::Vector2d press_ = Eigen::Vector2d::Zero();
 };
 
-/// Length (mm) of a polyline, including the closing segment if `closed`.
-double polyline_length(const std::vector<Eigen::Vector3d>& points, bool closed);
-
 /// The contour a stroke becomes: its points on `plane` in world mm, the plane
 /// stored with it, and the given id.
 Contour stroke_to_contour(const Stroke& stroke, const SlicePlane& plane, int id);

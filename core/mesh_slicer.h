@@ -4,7 +4,7 @@
 // studio's outline of the fitted surface on the current plane. World mm.
 #pragma once
 
-#include "core/session.h"
+#include "core/plane.h"
 #include "vspring/mesh.h"
 
 #include <memory>

@@ -17,7 +17,6 @@
 #pragma once
 
 #include "core/slice_plane.h"
-#include "core/slice_view.h"
 #include "core/volume.h"
 
 namespace trusmesh {

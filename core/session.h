@@ -3,6 +3,7 @@
 // it) and no Qt.
 #pragma once
 
+#include "core/plane.h"  // Plane: the slice a contour was drawn on
 #include "vspring/deform.h"
 
 #include <Eigen/Core>
@@ -12,12 +13,6 @@
 #include <vector>
 
 namespace trusmesh {
-
-/// A slice plane in world coordinates (LPS, mm).
-struct Plane {
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< a point on the plane, world mm
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal, world
-};
 
 /// Fields of a JSON object that this version does not know, kept verbatim so
 /// that a re-save does not lose what another tool wrote: key -> serialized

@@ -1,4 +1,5 @@
-// core/slice_plane.h — the oblique slice plane the studio shows, and the
+// core/slice_plane.h — the oblique slice plane the studio shows, a grid of
+// sample points on it (SliceGrid: the pixels of a slice image), and the
 // geometry that ties its 2D coordinates to the world and to a volume's index
 // space. No Qt, no VTK: everything here is testable headless.
 //
@@ -10,7 +11,7 @@
 //   index  — a volume's continuous voxel index (i, j, k)
 #pragma once
 
-#include "core/session.h"
+#include "core/plane.h"
 #include "core/voxel_grid.h"
 
 #include <Eigen/Core>
@@ -77,6 +78,16 @@ class SlicePlane {
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d e1_ = Eigen::Vector3d::UnitX();
   Eigen::Vector3d e2_ = Eigen::Vector3d::UnitY();
+};
+
+/// A regular grid of sample points on the plane: pixel (i, j) has its centre
+/// at origin + spacing * (i, j) (plane mm); j = 0 is the bottom row.
+struct SliceGrid {
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< plane mm of pixel (0, 0)
+  double spacing = 1;                                ///< mm per pixel (square pixels)
+  int width = 1;                                     ///< pixels along u
+  int height = 1;                                    ///< pixels along v
+  Eigen::Vector2d point(int i, int j) const { return origin + spacing * Eigen::Vector2d(i, j); }
 };
 
 /// The reference in-plane direction for a normal: world +x projected into

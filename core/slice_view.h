@@ -7,20 +7,12 @@
 // (core/slice_plane.h), v up.
 #pragma once
 
+#include "core/slice_plane.h"  // SliceGrid
+
 #include <Eigen/Core>
 #include <vector>
 
 namespace trusmesh {
-
-/// A regular grid of sample points on the plane: pixel (i, j) has its centre
-/// at origin + spacing * (i, j) (plane mm); j = 0 is the bottom row.
-struct SliceGrid {
-  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< plane mm of pixel (0, 0)
-  double spacing = 1;                                ///< mm per pixel (square pixels)
-  int width = 1;                                     ///< pixels along u
-  int height = 1;                                    ///< pixels along v
-  Eigen::Vector2d point(int i, int j) const { return origin + spacing * Eigen::Vector2d(i, j); }
-};
 
 /// The 2D camera: viewport size, the plane point at the viewport's centre and
 /// the zoom (mm per pixel).

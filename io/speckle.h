@@ -4,7 +4,7 @@
 // itk::GradientAnisotropicDiffusionImageFilter. core/ stays ITK-free: it
 // hands a float buffer here and gets one back.
 //
-// Frames: the buffer is a SliceGrid's pixels (core/slice_view.h): pixel
+// Frames: the buffer is a SliceGrid's pixels (core/slice_plane.h): pixel
 // (i, j) at buf[j * width + i], square pixels of `pixel_mm`. Every length
 // parameter is in mm and converted to pixels here.
 //

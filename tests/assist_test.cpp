@@ -10,6 +10,7 @@
 // points are not biased inwards and the surface meets mean <= 0.8 mm and
 // Dice >= 0.93, closer than with the detector's own defaults.
 #include "core/assist.h"
+#include "core/assist_score.h"
 
 #include "core/evaluate.h"
 #include "core/mesh_slicer.h"

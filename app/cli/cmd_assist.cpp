@@ -28,6 +28,7 @@
 
 #include "app/cli/truth.h"
 #include "core/assist.h"
+#include "core/assist_score.h"
 #include "core/evaluate.h"
 #include "core/phantom_visibility.h"
 #include "core/slice_plane.h"
