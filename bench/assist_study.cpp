@@ -3,7 +3,7 @@
 // as tests/boundary_detector_test.cpp, as a table.
 //   build/bench/assist_study [SEEDS=5] [SPACING_MM=0.5] [DIFFICULTY=none|easy|clinical|hard]
 //   build/bench/assist_study --loop [SEEDS=5|A-B] [SPACING_MM=0.5] [DIFFICULTY=clinical] [PLANES=8]
-// --loop runs the assist loop (core/assist.h) from 2 of the demo session's
+// --loop runs the assist loop (core/assist/assist.h) from 2 of the demo session's
 // contours and scores it (the end-to-end target, docs/assist.md); SEEDS
 // A-B runs seeds A to B (held-out seeds: 6-10, 11-20). It also prints the
 // accepted points' mean signed offset from the truth's cut (in the plane,
@@ -25,18 +25,18 @@
 // 0.3 mm, median speckle reduction, detection with the probe's beam.
 //   within 1 mm — returned points within 1 mm of the true surface
 //   hidden      — returned points where the phantom's visibility query
-//                 (core/phantom_visibility.h: faded sectors, calcification
+//                 (core/synthetic/phantom_visibility.h: faded sectors, calcification
 //                 shadows, the grazing beam, outside the fan) says the
 //                 boundary cannot be made out
 //   coverage    — the truth's cut where visible (the same query), within
 //                 1.5 mm of a returned point
-#include "core/assist.h"
-#include "core/assist_score.h"
-#include "core/boundary_detector.h"
-#include "core/evaluate.h"
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
-#include "core/surface_distance.h"
+#include "core/assist/assist.h"
+#include "core/study/assist_score.h"
+#include "core/assist/boundary_detector.h"
+#include "core/study/evaluate.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
+#include "core/geometry/surface_distance.h"
 #include "io/shape_model_io.h"
 #include "io/speckle.h"
 #include "tests/support/phantoms.h"
@@ -57,7 +57,7 @@ using trusmesh::test::three_points;
 
 namespace {
 
-/// Experiments on the detector's sharpness test (core/boundary_detector.h):
+/// Experiments on the detector's sharpness test (core/assist/boundary_detector.h):
 /// TRUSMESH_DETECTOR_SHARPNESS=MIN,FULL (its ramp; "off": no test),
 /// TRUSMESH_DETECTOR_SHARP_MM, TRUSMESH_DETECTOR_SHARP_COLUMNS_MM.
 void detector_env(BoundaryDetectorOptions& o) {
@@ -197,7 +197,7 @@ void print_worst(const AssistResult& r, const Phantom& ph, const PhantomVisibili
 
 /// --loop: the end-to-end target of issue 12. Per seed: the demo session's
 /// first contour and the first one on a plane >= 45 degrees from it (two
-/// hand-drawn partial contours), then the assist loop (core/assist.h) with
+/// hand-drawn partial contours), then the assist loop (core/assist/assist.h) with
 /// PLANES planes, median speckle reduction and the beam; the accepted points
 /// scored against the truth and the visibility query, the final surface as
 /// `trusmesh eval` scores it (mean, Hausdorff, Dice at 0.25 mm).

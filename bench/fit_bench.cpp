@@ -4,8 +4,8 @@
 // new contour <= 5 ms at 384 quads. Figures in docs/performance.md.
 //   build/bench/fit_bench --benchmark_min_time=1
 // Input: partial contours (scheme 3) cut from the prostate-like shape.
-#include "core/session.h"
-#include "core/shapes.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
 #include "io/shape_model_io.h"
 #include "vspring/deform.h"
 

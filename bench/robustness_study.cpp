@@ -11,15 +11,15 @@
 //   3. the alpha sweep: normal_spring 0.15 / 0.5 / 1 at sigma 0.5 and 1, on
 //      analytic shapes and on real glands (io::label_surface).
 // Truths: the prostate-like shape, a rotated 45 x 35 x 30 mm ellipsoid, a
-// lobed BPH-like shape, a 40 mm sphere (core/shapes.h, meshed at n = 64);
-// contours: scheme 3 (core/study.h sample_n_contours).
+// lobed BPH-like shape, a 40 mm sphere (core/synthetic/shapes.h, meshed at n = 64);
+// contours: scheme 3 (core/study/study.h sample_n_contours).
 //   build/bench/robustness_study [--part 1|2|3|all] [--labels DIR]
 // (run from the repository root: DIR defaults to ../shared/data/msd-prostate-labels;
 // glands that are absent are skipped with a message).
-#include "core/evaluate.h"
-#include "core/session.h"
-#include "core/shapes.h"
-#include "core/study.h"
+#include "core/study/evaluate.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
+#include "core/study/study.h"
 #include "io/label_surface.h"
 #include "vspring/deform.h"
 #include "vspring/mesh.h"

@@ -1,4 +1,4 @@
-// Snapping a stroke (issue 12, core/contour_snap.h, docs/assist.md
+// Snapping a stroke (issue 12, core/assist/contour_snap.h, docs/assist.md
 // "Snapping"): the time of one snap, and the same measurement as
 // tests/contour_snap_test.cpp over several phantoms.
 //   build/bench/snap_bench --benchmark_min_time=1       the benchmarks
@@ -11,7 +11,7 @@
 // its default 0.35 mm voxels, the plane across the probe axis through the
 // gland's centre, a 30 mm stroke = the truth's cut on the longest visible
 // stretch with a smooth hand wobble (sigma 1 mm, correlation 5 mm, the
-// model of core/shapes.cpp's hand noise). Study: per seed, 7 planes through
+// model of core/synthetic/shapes.cpp's hand noise). Study: per seed, 7 planes through
 // the gland; open strokes of up to 30 mm on every visible stretch of the
 // truth's cut (>= 16 mm) with that wobble, drawn either way round, scored
 // where PhantomVisibility says the boundary is visible (the in-plane
@@ -20,9 +20,9 @@
 // 25 mm strokes over tissue 8 mm outside the gland, away from the bladder,
 // shadows and faded sectors (how many moved). Median speckle reduction and
 // the probe's beam throughout, as the studio would.
-#include "core/contour_snap.h"
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
+#include "core/assist/contour_snap.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
 #include "io/speckle.h"
 #include "tests/support/phantoms.h"
 #include "tests/support/plane_curves.h"

@@ -1,16 +1,16 @@
 // Assisted contouring's speed (issue 12, docs/assist.md). Targets on 2
 // cores: each speckle filter <= 30 ms per 512^2 slice (io/speckle.h; ITK's
 // filters use every core), one proposal on one plane (sampling + speckle
-// reduction + detection, core/boundary_detector.h) <= 300 ms.
+// reduction + detection, core/assist/boundary_detector.h) <= 300 ms.
 //   build/bench/speckle_bench --benchmark_min_time=1
 // Input: the phantom at its default options (seed 1, 0.35 mm voxels): a
 // 512^2 slice at 0.16 mm (an 82 mm view) across the probe axis through the
 // gland's centre; for the proposal, the oblique plane (0.5, 0.2, 1) through
 // the centre with the truth's cut inflated by 3 mm as the prior.
-#include "core/boundary_detector.h"
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
-#include "core/plane_sampling.h"
+#include "core/assist/boundary_detector.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
+#include "core/geometry/plane_sampling.h"
 #include "io/speckle.h"
 
 #include <benchmark/benchmark.h>

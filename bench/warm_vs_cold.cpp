@@ -2,8 +2,8 @@
 // same contours (docs/method.md, "The start matters"): 12 partial-contour
 // planes of the prostate-like shape added one by one, 6 seeds.
 //   build/bench/warm_vs_cold
-#include "core/session.h"
-#include "core/shapes.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
 #include "vspring/deform.h"
 #include "vspring/validate.h"
 

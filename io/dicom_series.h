@@ -10,7 +10,7 @@
 // slice), a series of multi-frame files (4D).
 #pragma once
 
-#include "core/volume.h"
+#include "core/geometry/volume.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 

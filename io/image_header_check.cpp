@@ -6,7 +6,7 @@
 // reading of the header with every refusal and note of read_image.
 #include "io/image_header_check.h"
 
-#include "core/text.h"
+#include "core/session/text.h"
 
 #include "io/image_io.h"
 

@@ -7,7 +7,7 @@
 // there. io/image_io.cpp reads the pixels of what passes.
 #pragma once
 
-#include "core/volume.h"
+#include "core/geometry/volume.h"
 #include "io/atomic_file.h"
 
 #include <itkImageIOBase.h>

@@ -3,7 +3,7 @@
 // spacing and the direction matrix (world = LPS mm, as ITK defines it).
 #pragma once
 
-#include "core/volume.h"
+#include "core/geometry/volume.h"
 #include "io/atomic_file.h"
 
 #include <functional>

@@ -1,11 +1,11 @@
 // io/iso_surface.h — the zero (or any) level set of a scalar field on a voxel
 // grid as a watertight triangle mesh (VTK's flying edges), and the RBF
-// baseline surface built on it (core/rbf_surface.h). World mm.
+// baseline surface built on it (core/study/rbf_surface.h). World mm.
 #pragma once
 
-#include "core/rbf_surface.h"
-#include "core/session.h"
-#include "core/voxelize.h"
+#include "core/study/rbf_surface.h"
+#include "core/session/session.h"
+#include "core/geometry/voxelize.h"
 #include "vspring/mesh.h"
 
 #include <vector>

@@ -1,7 +1,7 @@
 // io/json_util.cpp — see io/json_util.h.
 #include "io/json_util.h"
 
-#include "core/text.h"
+#include "core/session/text.h"
 
 #include <algorithm>
 #include <cctype>

@@ -4,7 +4,7 @@
 // exposes nlohmann::json, which the public headers do not).
 #pragma once
 
-#include "core/world_frame.h"
+#include "core/geometry/world_frame.h"
 #include "io/atomic_file.h"
 
 #include <Eigen/Core>
@@ -20,7 +20,7 @@ namespace trusmesh::io::json_detail {
 
 using json = nlohmann::ordered_json;  // keeps the file's key order in kept fields
 
-constexpr double kAbsurdMm = kMaxCoordinateMm;  ///< core/world_frame.h (the fit's bound too)
+constexpr double kAbsurdMm = kMaxCoordinateMm;  ///< core/geometry/world_frame.h (the fit's bound too)
 constexpr int kMaxDepth = 200;     ///< deeper nesting is refused before parsing (recursion in dump and our writers)
 
 /// "got <type> <short value>" for error messages.

@@ -12,7 +12,7 @@
 // for it).
 #include "io/markups_json.h"
 
-#include "core/text.h"
+#include "core/session/text.h"
 #include "io/json_util.h"
 #include "io/session_json.h"
 

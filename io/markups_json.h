@@ -7,7 +7,7 @@
 // negated) and trusmesh's world LPS mm. Contract: docs/formats.md.
 #pragma once
 
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/atomic_file.h"
 #include "io/space.h"
 

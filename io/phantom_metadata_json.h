@@ -1,10 +1,10 @@
-// io/phantom_metadata_json.h — a phantom's metadata (core/phantom_metadata.h)
+// io/phantom_metadata_json.h — a phantom's metadata (core/synthetic/phantom_metadata.h)
 // as the JSON its session keeps in the top-level field "phantom"
 // (docs/session-format.md), written and read back with nlohmann-json.
 #pragma once
 
-#include "core/phantom_metadata.h"
-#include "core/session.h"
+#include "core/synthetic/phantom_metadata.h"
+#include "core/session/session.h"
 
 #include <string>
 

@@ -7,7 +7,7 @@
 // still loads whole (load_session). No Qt; the studio shows `message`.
 #pragma once
 
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/atomic_file.h"
 
 #include <string>

@@ -1,9 +1,9 @@
 #include "io/session_json.h"
 
-#include "core/text.h"
+#include "core/session/text.h"
 #include "io/json_util.h"
 #include "io/shape_model_io.h"
-#include "core/speckle_filter.h"
+#include "core/assist/speckle_filter.h"
 
 #include <nlohmann/json.hpp>
 #include <openssl/evp.h>

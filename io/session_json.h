@@ -5,7 +5,7 @@
 // Session's ExtraFields maps and written back on save.
 #pragma once
 
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/atomic_file.h"
 #include "vspring/deform.h"
 

@@ -2,7 +2,7 @@
 // trusmesh's world is LPS mm throughout; files from 3D Slicer may be RAS.
 #pragma once
 
-#include "core/world_frame.h"
+#include "core/geometry/world_frame.h"
 
 namespace trusmesh::io {
 

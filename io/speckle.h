@@ -4,7 +4,7 @@
 // itk::GradientAnisotropicDiffusionImageFilter. core/ stays ITK-free: it
 // hands a float buffer here and gets one back.
 //
-// Frames: the buffer is a SliceGrid's pixels (core/slice_plane.h): pixel
+// Frames: the buffer is a SliceGrid's pixels (core/geometry/slice_plane.h): pixel
 // (i, j) at buf[j * width + i], square pixels of `pixel_mm`. Every length
 // parameter is in mm and converted to pixels here.
 //
@@ -17,11 +17,11 @@
 // back with linear interpolation (itk::ResampleImageFilter). At pixel_mm >=
 // work_pixel_mm nothing is shrunk.
 //
-// NaN pixels (outside the volume, core/plane_sampling.h) are treated as 0
+// NaN pixels (outside the volume, core/geometry/plane_sampling.h) are treated as 0
 // while filtering and are NaN again in the output.
 #pragma once
 
-#include "core/speckle_filter.h"  // SpeckleFilter and its names
+#include "core/assist/speckle_filter.h"  // SpeckleFilter and its names
 
 #include <string>
 #include <vector>

@@ -193,7 +193,7 @@ trusmesh_test(assist_cli_test SOURCES assist_cli_test.cpp LIBS trusmesh_io trusm
 if(TARGET assist_cli_test)  # runs `trusmesh phantom` and `trusmesh assist`
   add_dependencies(assist_cli_test trusmesh)
 endif()
-trusmesh_test(contour_snap_test SOURCES contour_snap_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 12: snapping strokes (core/contour_snap.h)
+trusmesh_test(contour_snap_test SOURCES contour_snap_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 12: snapping strokes (core/assist/contour_snap.h)
 # issue 12: Propose contours in the studio (P, Enter, a click, Esc; app/studio/proposal.h)
 if(TARGET trusmesh_studio)
   trusmesh_gui_test(studio_assist_gui_test SOURCES studio_assist_gui_test.cpp LIBS trusmesh_studio trusmesh_io trusmesh_core Qt5::Test)

@@ -9,7 +9,7 @@
 // fitted — exits 2 naming the file and leaves existing outputs untouched.
 #include "support/cli_run.h"
 
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/session_image.h"
 #include "io/session_json.h"
 

@@ -1,4 +1,4 @@
-// The assisted-contouring loop in-process (core/assist.h): on the phantom at
+// The assisted-contouring loop in-process (core/assist/assist.h): on the phantom at
 // the clinical difficulty (coarse voxels, two seeds), from 2 of the demo
 // session's hand-drawn partial contours on two planes, K planes visited: the
 // accepted points lie on the true surface (>= 95 % within 1 mm) and seldom
@@ -9,13 +9,13 @@
 // from the 2 hand contours plus 8 assisted planes, 3 seeds, the accepted
 // points are not biased inwards and the surface meets mean <= 0.8 mm and
 // Dice >= 0.93, closer than with the detector's own defaults.
-#include "core/assist.h"
-#include "core/assist_score.h"
+#include "core/assist/assist.h"
+#include "core/study/assist_score.h"
 
-#include "core/evaluate.h"
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
-#include "core/phantom_visibility.h"
+#include "core/study/evaluate.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
+#include "core/synthetic/phantom_visibility.h"
 #include "io/shape_model_io.h"
 #include "io/speckle.h"
 #include "tests/support/phantoms.h"

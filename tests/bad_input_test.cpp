@@ -9,7 +9,7 @@
 // With TRUSMESH_BAD_INPUT_TABLE=FILE set, every case appends a Markdown row
 // (reader, case, command, message) to FILE: docs/formats.md's tables are
 // made from it, from the real outputs.
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"

@@ -1,19 +1,19 @@
-// The boundary detector of assisted contouring (core/boundary_detector.h):
+// The boundary detector of assisted contouring (core/assist/boundary_detector.h):
 // a drawn image whose answer is known exactly (a dark disc, a bright ring,
 // speckle, a shadowed wedge), then the phantom (fixed seed) on several
 // planes through the gland with priors off the truth by +-3 mm and an ellipse
 // through 3 truth points: precision against the true surface, refusal in the
-// the parts the phantom's visibility query (core/phantom_visibility.h) says
+// the parts the phantom's visibility query (core/synthetic/phantom_visibility.h) says
 // cannot be seen (faded sectors, calcification shadows, a grazing beam),
 // coverage of the visible boundary, run lengths, determinism; the studio's
 // P before a surface exists (3 clicks on the boundary, clicks_prior) at the
 // clinical preset over 5 seeds; and the helpers (priors, grids) and bad input.
-#include "core/boundary_detector.h"
+#include "core/assist/boundary_detector.h"
 
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
-#include "core/phantom_visibility.h"
-#include "core/surface_distance.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
+#include "core/synthetic/phantom_visibility.h"
+#include "core/geometry/surface_distance.h"
 #include "io/speckle.h"
 #include "tests/support/phantoms.h"
 #include "tests/support/proposal_scores.h"
@@ -72,7 +72,7 @@ SliceImage drawn_image(double shadow_from = 0, double shadow_to = 0, unsigned se
 }
 
 /// Like drawn_image(), but the wedge of directions (fade_from, fade_to)
-/// degrees is faded as the phantom fades a sector (core/phantom_image.cpp):
+/// degrees is faded as the phantom fades a sector (core/synthetic/phantom_image.cpp):
 /// no bright ring there, and the tissue next to the disc at the disc's level,
 /// blended into the tissue's over 5-11 mm beyond the boundary (a smoothstep).
 /// The end of the blend is a step of the full contrast, 6 mm wide, centred
@@ -116,7 +116,7 @@ std::vector<SlicePlane> test_planes(const Phantom& ph) {
 
 /// Where the phantom's boundary cannot be made out (faded sectors,
 /// calcification shadows, a grazing beam, outside the fan): the phantom's own
-/// visibility query (core/phantom_visibility.h), built once per phantom.
+/// visibility query (core/synthetic/phantom_visibility.h), built once per phantom.
 const PhantomVisibility& visibility(const Phantom& ph) {
   static const PhantomVisibility vis(ph.shape, ph.scene, ph.options);
   return vis;
@@ -226,7 +226,7 @@ TEST(BoundaryDetector, DrawnFadeIsRefusedAsARamp) {
   // steps within about a mm) and keeps the sharp rest of the disc, with the
   // detector's defaults and with snapping's (= the assist loop's) windows.
   const SliceImage im = faded_image(60, 200);
-  BoundaryDetectorOptions snap_like;  // core/contour_snap.h snap_detector_options()
+  BoundaryDetectorOptions snap_like;  // core/assist/contour_snap.h snap_detector_options()
   snap_like.gap_mm = 1.5;
   snap_like.window_mm = 3.0;
   snap_like.capsule_weight = 2.0;

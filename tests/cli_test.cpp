@@ -1,7 +1,7 @@
 // End-to-end tests of the `trusmesh` command line (the binary at
 // TRUSMESH_CLI): exit codes, the one-line "error: FILE: ..." contract, the
 // fit report, and that failures never touch an existing output.
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/session_json.h"
 #include "support/cli_run.h"
 

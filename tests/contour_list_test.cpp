@@ -1,7 +1,7 @@
-// The contour list's logic (core/contour_list.h): rows, ids, planes of
+// The contour list's logic (core/session/contour_list.h): rows, ids, planes of
 // contours, crossings with the current plane. (The undo history:
 // history_guidance_test.cpp.)
-#include "core/contour_list.h"
+#include "core/session/contour_list.h"
 
 #include <gtest/gtest.h>
 

@@ -1,21 +1,21 @@
-// Snapping a stroke onto the detected boundary (core/contour_snap.h) and the
-// detector's open-curve mode it uses (core/boundary_detector.h,
+// Snapping a stroke onto the detected boundary (core/assist/contour_snap.h) and the
+// detector's open-curve mode it uses (core/assist/boundary_detector.h,
 // detect_boundary_open). First a drawn image whose boundary is known exactly
 // (a dark disc with a bright rim in speckle): open arcs drawn either way
 // round and a closed loop, with a smooth 1 mm hand wobble, snap onto the rim;
 // a flat image leaves a stroke as drawn. Then the phantom at the clinical
 // difficulty (fixed seed, 0.55 mm voxels, median speckle reduction, the
 // probe's beam): hand-like strokes (the truth's cut on a plane, a visible
-// stretch, with the wobble of core/shapes.cpp's hand-noise model, sigma
+// stretch, with the wobble of core/synthetic/shapes.cpp's hand-noise model, sigma
 // 1 mm, correlation 5 mm) end up within 0.4 mm (mean) of the true boundary
 // where PhantomVisibility says it is visible, stay as drawn where it says
 // it is not, and a stroke over tissue far from any boundary stays as drawn.
 // Also: no steps (the pull changes smoothly), determinism, bad input.
-#include "core/contour_snap.h"
+#include "core/assist/contour_snap.h"
 
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
-#include "core/surface_distance.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
+#include "core/geometry/surface_distance.h"
 #include "io/speckle.h"
 #include "tests/support/phantoms.h"
 #include "tests/support/plane_curves.h"

@@ -4,7 +4,7 @@
 // geometry and values; a folder of two series; and what is not one 3D volume
 // (a missing slice, a single frame, a localiser, two slices at one position,
 // an empty folder), each refused with its reason.
-#include "core/volume.h"
+#include "core/geometry/volume.h"
 #include "io/dicom_series.h"
 #include "io/image_io.h"
 #include "support/cli_run.h"

@@ -6,7 +6,7 @@
 // image and warns when the checksum differs; the title and the dialogs'
 // start follow the files open.
 #include "app/studio/model/document.h"
-#include "core/shapes.h"
+#include "core/synthetic/shapes.h"
 #include "io/image_io.h"
 #include "io/session_json.h"
 

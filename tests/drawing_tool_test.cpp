@@ -1,7 +1,7 @@
-// The contour drawing tool's state machine (core/drawing_tool.h): freehand
+// The contour drawing tool's state machine (core/tools/drawing_tool.h): freehand
 // drags, clicked polylines, closing near the start, Backspace, Esc.
-#include "core/drawing_tool.h"
-#include "core/contour_list.h"  // polyline_length
+#include "core/tools/drawing_tool.h"
+#include "core/session/contour_list.h"  // polyline_length
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
-// core/evaluate: the scores of `trusmesh eval` / `trusmesh study` on meshes
+// core/study/evaluate: the scores of `trusmesh eval` / `trusmesh study` on meshes
 // built in code, where the answer is known: a mesh against itself scores 0
 // (Dice 1, no volume difference); two concentric spheres are their radius
 // difference apart everywhere (mean = Hausdorff), with the volume ratio and
 // Dice of the exact scaling; the prepared Reference equals the one-shot call.
-#include "core/evaluate.h"
+#include "core/study/evaluate.h"
 #include "test_meshes.h"
 
 #include <gtest/gtest.h>

@@ -5,7 +5,7 @@
 // its space), a refused, failed or cancelled one writes nothing, a label map
 // holds the surface's volume on the image's grid.
 #include "app/studio/model/export_jobs.h"
-#include "core/shapes.h"
+#include "core/synthetic/shapes.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "test_meshes.h"

@@ -1,12 +1,12 @@
 // Accuracy of the whole fit against known truth (seed Case Study 2): our
 // analytic shapes cut by random oblique planes, messy input with displaced
 // contours, and real prostate glands (MSD label maps) where present.
-#include "core/mesh_check.h"
-#include "core/session.h"
-#include "core/shapes.h"
-#include "core/study.h"
-#include "core/surface_distance.h"
-#include "core/voxelize.h"
+#include "core/geometry/mesh_check.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
+#include "core/study/study.h"
+#include "core/geometry/surface_distance.h"
+#include "core/geometry/voxelize.h"
 #include "io/label_surface.h"
 #include "vspring/deform.h"
 

@@ -1,7 +1,7 @@
-// Undo history (core/history.h) and drawing guidance (core/guidance.h).
-#include "core/guidance.h"
-#include "core/history.h"
-#include "core/session.h"
+// Undo history (core/session/history.h) and drawing guidance (core/assist/guidance.h).
+#include "core/assist/guidance.h"
+#include "core/session/history.h"
+#include "core/session/session.h"
 #include "vspring/template.h"
 
 #include <gtest/gtest.h>

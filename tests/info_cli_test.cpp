@@ -5,7 +5,7 @@
 // one line naming the file.
 #include "support/cli_run.h"
 
-#include "core/volume.h"
+#include "core/geometry/volume.h"
 #include "io/image_io.h"
 
 #include <gtest/gtest.h>

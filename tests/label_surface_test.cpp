@@ -1,6 +1,6 @@
 // Tests of io/label_surface.h: label maps -> watertight world-space surfaces.
 #include "io/label_surface.h"
-#include "core/shapes.h"
+#include "core/synthetic/shapes.h"
 #include "vspring/validate.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Tests of trusmesh::count_self_intersections / check_mesh (CGAL exact
 // predicates) on spheres, overlapping boxes and folded surfaces.
-#include "core/mesh_check.h"
+#include "core/geometry/mesh_check.h"
 #include "test_meshes.h"
 
 #include <gtest/gtest.h>

@@ -3,8 +3,8 @@
 // a bad output folder exits 2 with one "error:" line, and --difficulty
 // (an unknown one exits 2; the preset is recorded in the session's metadata,
 // which alone says where the boundary is visible; explicit options win).
-#include "core/phantom_visibility.h"
-#include "core/session.h"
+#include "core/synthetic/phantom_visibility.h"
+#include "core/session/session.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "io/phantom_metadata_json.h"

@@ -5,9 +5,9 @@
 // the truth. The measured error is printed (docs/validation.md quotes it).
 #include "support/cli_run.h"
 
-#include "core/session.h"
-#include "core/surface_distance.h"
-#include "core/volume.h"
+#include "core/session/session.h"
+#include "core/geometry/surface_distance.h"
+#include "core/geometry/volume.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "io/session_image.h"

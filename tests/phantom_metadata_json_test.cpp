@@ -6,7 +6,7 @@
 // to the same values and text, and every malformed field named with the file.
 #include "io/phantom_metadata_json.h"
 
-#include "core/phantom.h"
+#include "core/synthetic/phantom.h"
 #include "io/atomic_file.h"
 #include "io/session_json.h"
 
@@ -24,7 +24,7 @@ using namespace trusmesh;
 
 namespace {
 
-// The writer core/phantom.cpp had before the metadata became a struct: the
+// The writer core/synthetic/phantom.cpp had before the metadata became a struct: the
 // files must not change.
 std::string legacy_vec(const Eigen::Vector3d& v) {
   std::ostringstream s;

@@ -1,11 +1,11 @@
-// The synthetic TRUS phantom (core/phantom.h): the gland's volume range, the
+// The synthetic TRUS phantom (core/synthetic/phantom.h): the gland's volume range, the
 // truth's validity and placement, the image's contrast and its invisible
 // parts, the label map, determinism, and the demo session drawn only where
 // the boundary is visible.
-#include "core/phantom.h"
+#include "core/synthetic/phantom.h"
 
-#include "core/mesh_check.h"
-#include "core/surface_distance.h"
+#include "core/geometry/mesh_check.h"
+#include "core/geometry/surface_distance.h"
 #include "vspring/validate.h"
 
 #include <gtest/gtest.h>

@@ -1,12 +1,12 @@
-// Where the phantom's boundary can be made out (core/phantom_visibility.h):
+// Where the phantom's boundary can be made out (core/synthetic/phantom_visibility.h):
 // the invisible fraction of the true surface per difficulty preset (easy <
 // clinical < hard, clinical about a third), the image's contrast across the
 // boundary where the query says visible and where it says not, each cause
 // named where it hides, agreement with the demo session and with the query
 // rebuilt from the session's metadata (through JSON), and the presets'
 // options. The measured fractions are printed (docs/validation.md quotes them).
-#include "core/phantom.h"
-#include "core/phantom_visibility.h"
+#include "core/synthetic/phantom.h"
+#include "core/synthetic/phantom_visibility.h"
 #include "io/phantom_metadata_json.h"
 
 #include <gtest/gtest.h>

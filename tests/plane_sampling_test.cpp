@@ -1,9 +1,9 @@
-// core/plane_sampling.h: every pixel equals Volume::sample at its world point
+// core/geometry/plane_sampling.h: every pixel equals Volume::sample at its world point
 // — on random oblique planes (interior and both ends of each row), on planes
 // lying exactly on the volume's first and last slices (Volume::sample's
 // 1e-6 voxel allowance), through a volume one voxel thick, and when the
 // rows are computed in pieces.
-#include "core/plane_sampling.h"
+#include "core/geometry/plane_sampling.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
-// core/rbf_surface: the RBF baseline's interpolant through closed contours
+// core/study/rbf_surface: the RBF baseline's interpolant through closed contours
 // (parallel circles cut from a sphere, built in code). It passes through its
 // constraint points (0 on the contours, -d / +d at the offsets along the
 // in-plane normal), is negative inside and positive outside, refuses what it
 // cannot fit with the reason, and its sampled grid is closed (border > 0).
-#include "core/rbf_surface.h"
+#include "core/study/rbf_surface.h"
 
 #include <gtest/gtest.h>
 

@@ -10,9 +10,9 @@
 // arc over --noise-corr mm, and is deterministic for a seed.
 #include "support/cli_run.h"
 
-#include "core/session.h"
-#include "core/shapes.h"
-#include "core/surface_distance.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
+#include "core/geometry/surface_distance.h"
 #include "io/mesh_io.h"
 #include "io/session_image.h"
 #include "io/session_json.h"

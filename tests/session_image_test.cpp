@@ -4,7 +4,7 @@
 // io::load_session and through `trusmesh fit` (a warning; the fit goes on).
 // A session and its image moved together are found again (Relocated), and
 // relinking / rebasing keep the reference right.
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/session_image.h"
 #include "io/session_json.h"
 #include "support/cli_run.h"

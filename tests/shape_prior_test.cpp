@@ -2,10 +2,10 @@
 // PCA, projection), the model file, the fit with and without the prior, the
 // leave-one-out gain on real glands (../shared/data, skipped where absent),
 // and shapes that are not prostates not being pulled.
-#include "core/evaluate.h"
-#include "core/shape_training.h"
-#include "core/shapes.h"
-#include "core/study.h"
+#include "core/study/evaluate.h"
+#include "core/study/shape_training.h"
+#include "core/synthetic/shapes.h"
+#include "core/study/study.h"
 #include "io/atomic_file.h"
 #include "io/label_surface.h"
 #include "io/shape_model_io.h"

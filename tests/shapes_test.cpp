@@ -1,6 +1,6 @@
-// Tests of core/shapes.h: truth shapes, their meshes, plane cuts and the
+// Tests of core/synthetic/shapes.h: truth shapes, their meshes, plane cuts and the
 // three contour sampling schemes (seed Sec. 3.2), and the demo session.
-#include "core/shapes.h"
+#include "core/synthetic/shapes.h"
 #include "vspring/validate.h"
 
 #include <gtest/gtest.h>

@@ -1,10 +1,10 @@
-// Slice plane geometry, the 2D camera and the navigation tool (core/slice_plane.h,
-// core/slice_view.h, core/navigation_tool.h): exact mappings screen <-> plane
+// Slice plane geometry, the 2D camera and the navigation tool (core/geometry/slice_plane.h,
+// core/tools/slice_view.h, core/tools/navigation_tool.h): exact mappings screen <-> plane
 // <-> world <-> index, standard planes of a tilted image, voxel steps.
-#include "core/navigation_tool.h"
-#include "core/slice_plane.h"
-#include "core/slice_view.h"
-#include "core/volume.h"
+#include "core/tools/navigation_tool.h"
+#include "core/geometry/slice_plane.h"
+#include "core/tools/slice_view.h"
+#include "core/geometry/volume.h"
 
 #include <gtest/gtest.h>
 

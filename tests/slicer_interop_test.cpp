@@ -5,7 +5,7 @@
 // exported with --ras has x and y negated and says SPACE=RAS the way Slicer
 // reads it (vtkMRMLModelStorageNode: the STL header, the OBJ comment, PLY
 // comments, the VTP field-data array "SPACE").
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"

@@ -1,6 +1,6 @@
 // GUI tests of "Propose contours" in the studio (issue 12 item 3,
 // app/studio/proposal.h; label `gui`: under xvfb-run with Mesa's llvmpipe).
-// On the phantom (core/phantom.h at 0.6 mm voxels, written once per run with
+// On the phantom (core/synthetic/phantom.h at 0.6 mm voxels, written once per run with
 // its demo session and phantom metadata, opened as a session) with the live
 // fit's surface: P proposes runs that lie on the phantom's true surface and
 // draws them dashed in confidence colours; Enter makes them contours (source
@@ -19,9 +19,9 @@
 #include "app/studio/session_model.h"
 #include "app/studio/slice_view_widget.h"
 #include "app/studio/volume_view_widget.h"
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
-#include "core/surface_distance.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
+#include "core/geometry/surface_distance.h"
 #include "io/image_io.h"
 #include "io/phantom_metadata_json.h"
 #include "io/session_json.h"

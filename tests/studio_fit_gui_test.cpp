@@ -16,10 +16,10 @@
 #include "app/studio/render_setup.h"
 #include "app/studio/slice_view_widget.h"
 #include "app/studio/volume_view_widget.h"
-#include "core/contour_list.h"
-#include "core/guidance.h"
-#include "core/mesh_check.h"
-#include "core/shapes.h"
+#include "core/session/contour_list.h"
+#include "core/assist/guidance.h"
+#include "core/geometry/mesh_check.h"
+#include "core/synthetic/shapes.h"
 #include "io/image_io.h"
 #include "io/session_json.h"
 #include "support/cli_run.h"
@@ -113,7 +113,7 @@ double distance_to_polyline(const Eigen::Vector2d& q, const std::vector<Eigen::V
 }
 
 // The demo session (15 partial contours of the prostate-like truth on 9
-// planes, core/shapes.h), moved from its centre (10, -20, 35) mm into the
+// planes, core/synthetic/shapes.h), moved from its centre (10, -20, 35) mm into the
 // test volume at `centre`, with the second half of its longest contour
 // displaced 12 mm outward along the contour's in-plane normal (a hand that
 // slipped; the step is smoothed over 4 points). `displaced`: that contour's id.

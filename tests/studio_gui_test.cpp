@@ -5,7 +5,7 @@
 // shortcuts — then check the model (contours in world mm) and the rendered
 // pixels (the views' framebuffers).
 #include "app/studio/main_window.h"
-#include "core/contour_list.h"
+#include "core/session/contour_list.h"
 #include "io/image_io.h"
 #include "io/session_json.h"
 #include "support/studio_fixture.h"

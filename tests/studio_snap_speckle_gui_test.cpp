@@ -1,7 +1,7 @@
 // GUI tests of snapping in Draw mode (G) and View > Speckle reduction (K)
 // in the studio (issue 12 item 3; app/studio/snapping.h, the speckle part of
 // app/studio/slice_view_widget.h; label `gui`: under xvfb-run with Mesa's
-// llvmpipe). On the phantom at --difficulty clinical (core/phantom.h, seed 4,
+// llvmpipe). On the phantom at --difficulty clinical (core/synthetic/phantom.h, seed 4,
 // 0.55 mm voxels as tests/contour_snap_test.cpp; written once per run with
 // its demo session and phantom metadata, hence the probe's beam, and opened
 // as a session):
@@ -23,10 +23,10 @@
 #include "app/studio/slice_coordinator.h"
 #include "app/studio/slice_view_widget.h"
 #include "app/studio/snapping.h"
-#include "core/mesh_slicer.h"
-#include "core/phantom.h"
-#include "core/phantom_visibility.h"
-#include "core/surface_distance.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/synthetic/phantom.h"
+#include "core/synthetic/phantom_visibility.h"
+#include "core/geometry/surface_distance.h"
 #include "io/image_io.h"
 #include "io/phantom_metadata_json.h"
 #include "io/session_json.h"

@@ -8,7 +8,7 @@
 // navigation, sessions and screenshots.)
 #include "app/studio/colors.h"
 #include "app/studio/main_window.h"
-#include "core/contour_list.h"
+#include "core/session/contour_list.h"
 #include "io/image_io.h"
 #include "io/session_json.h"
 #include "support/studio_fixture.h"

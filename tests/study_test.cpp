@@ -1,9 +1,9 @@
-// The study runner (core/study_runner.h) in-process on tiny studies: rows
+// The study runner (core/study/study_runner.h) in-process on tiny studies: rows
 // in order with sensible scores, the same rows for any thread count, n/a and
 // failed cases, the repeatability pairs, progress, and option checks.
-#include "core/study_runner.h"
+#include "core/study/study_runner.h"
 
-#include "core/shapes.h"
+#include "core/synthetic/shapes.h"
 
 #include <gtest/gtest.h>
 

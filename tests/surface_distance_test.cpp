@@ -1,6 +1,6 @@
 // Tests of trusmesh::SurfaceDistance, sample_surface and the directed /
 // symmetric statistics (CGAL AABB tree).
-#include "core/surface_distance.h"
+#include "core/geometry/surface_distance.h"
 #include "test_meshes.h"
 
 #include <gtest/gtest.h>

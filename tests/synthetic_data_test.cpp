@@ -1,8 +1,8 @@
 // Every curated sample in data/synthetic/ loads, fits to a valid surface,
 // and (where its true surface is beside it) lands close to the truth.
-#include "core/mesh_check.h"
-#include "core/session.h"
-#include "core/surface_distance.h"
+#include "core/geometry/mesh_check.h"
+#include "core/session/session.h"
+#include "core/geometry/surface_distance.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"
 #include "vspring/deform.h"

@@ -9,7 +9,7 @@
 // 1-based positions, so that a message using positions shows).
 #include "support/cli_run.h"
 
-#include "core/session.h"
+#include "core/session/session.h"
 #include "io/session_json.h"
 #include "vspring/deform.h"
 

@@ -1,9 +1,9 @@
-// core/voxelize: the region a closed mesh encloses, on a voxel grid. A
+// core/geometry/voxelize: the region a closed mesh encloses, on a voxel grid. A
 // voxelised sphere holds 4/3 pi r^3 within 1.5 % (on an axis-aligned grid and
 // on a rotated, anisotropic one), the orientation of the faces does not
 // matter, Dice has its analytic values, and bounding_grid covers its meshes
 // with two voxels to spare.
-#include "core/voxelize.h"
+#include "core/geometry/voxelize.h"
 #include "test_meshes.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Window/level mapping, its automatic setting from percentiles and the drag
-// tool (core/window_level.h).
-#include "core/window_level.h"
+// tool (core/tools/window_level.h).
+#include "core/tools/window_level.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@ namespace vspring {
 
 /// Coordinates beyond +-this (mm, on any axis) are absurd (wrong units, a
 /// damaged file): the fit refuses them (InputProblem::Absurd), and so do the
-/// readers (core/world_frame.h's kMaxCoordinateMm is this bound).
+/// readers (core/geometry/world_frame.h's kMaxCoordinateMm is this bound).
 inline constexpr double kMaxCoordinateMm = 1e5;
 
 /// What was wrong with the contours passed to a fit.

@@ -1,7 +1,7 @@
 // `trusmesh assist IMAGE --session IN.json -o OUT.json [--planes K]
 // [--min-confidence C] [--speckle FILTER] [--no-beam] [--report R.json]
 // [--truth TRUTH.stl]`: assisted contouring headless (issue 12,
-// core/assist.h). K times: fit, go to the least-supported plane (the
+// core/assist/assist.h). K times: fit, go to the least-supported plane (the
 // studio's N), propose on it (prior: the fitted surface's cut; the slice
 // speckle-reduced, io/speckle.h), accept every run whose points all pass
 // the confidence, refit. OUT is IN with the accepted runs appended as
@@ -27,11 +27,11 @@
 #include "app/cli/commands.h"
 
 #include "app/cli/truth.h"
-#include "core/assist.h"
-#include "core/assist_score.h"
-#include "core/evaluate.h"
-#include "core/phantom_visibility.h"
-#include "core/slice_plane.h"
+#include "core/assist/assist.h"
+#include "core/study/assist_score.h"
+#include "core/study/evaluate.h"
+#include "core/synthetic/phantom_visibility.h"
+#include "core/geometry/slice_plane.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/phantom_metadata_json.h"

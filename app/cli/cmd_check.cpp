@@ -2,7 +2,7 @@
 // and area of a mesh file.
 #include "app/cli/commands.h"
 
-#include "core/mesh_check.h"
+#include "core/geometry/mesh_check.h"
 #include "io/mesh_io.h"
 
 #include <CLI/CLI.hpp>

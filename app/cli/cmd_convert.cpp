@@ -12,7 +12,7 @@
 // dropped, with a warning. Prints one summary line.
 #include "app/cli/commands.h"
 
-#include "core/text.h"
+#include "core/session/text.h"
 #include "io/atomic_file.h"
 #include "io/markups_json.h"
 #include "io/mesh_io.h"
@@ -79,7 +79,7 @@ int convert_mesh(const ConvertArgs& a) {
   const io::Space out_space = a.ras ? io::Space::RAS : io::Space::LPS;
   vspring::TriMesh mesh = io::read_mesh(a.in);
   const io::Space in_space = io::read_mesh_space(a.in).value_or(io::Space::LPS);  // Slicer's default
-  if (in_space != out_space) flip_lps_ras(mesh.V);  // LPS <-> RAS: the same flip both ways (core/world_frame.h)
+  if (in_space != out_space) flip_lps_ras(mesh.V);  // LPS <-> RAS: the same flip both ways (core/geometry/world_frame.h)
   const std::string header = "trusmesh " + version() + " convert from " + std::filesystem::path(a.in).filename().string();
   io::write_mesh(a.out, mesh, io::header_with_space(header, out_space));
   std::cout << "convert: " << mesh.F.rows() << " triangles, " << mesh.V.rows() << " vertices (" << io::space_name(in_space)

@@ -1,10 +1,10 @@
 // `trusmesh demo -o SESSION.json [--truth TRUTH.stl] [--seed S]`: writes the
 // built-in demo session (15 partial contours on 9 planes of the synthetic
-// prostate-like shape, core/shapes.h demo_session) and optionally the shape's
+// prostate-like shape, core/synthetic/shapes.h demo_session) and optionally the shape's
 // true surface, so that fits can be scored against it.
 #include "app/cli/commands.h"
 
-#include "core/shapes.h"
+#include "core/synthetic/shapes.h"
 #include "io/mesh_io.h"
 #include "io/session_json.h"
 

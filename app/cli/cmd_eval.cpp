@@ -8,7 +8,7 @@
 #include "app/cli/commands.h"
 
 #include "app/cli/truth.h"
-#include "core/evaluate.h"
+#include "core/study/evaluate.h"
 #include "io/mesh_io.h"
 
 #include <CLI/CLI.hpp>

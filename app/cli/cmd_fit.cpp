@@ -25,8 +25,8 @@
 // output, trusmesh_version. Nothing is written unless the fit succeeded.
 #include "app/cli/commands.h"
 
-#include "core/mesh_check.h"
-#include "core/session.h"
+#include "core/geometry/mesh_check.h"
+#include "core/session/session.h"
 #include "io/atomic_file.h"
 #include "io/markups_json.h"
 #include "io/mesh_io.h"

@@ -11,8 +11,8 @@
 // gather function: see describe() below.
 #include "app/cli/commands.h"
 
-#include "core/text.h"
-#include "core/volume.h"
+#include "core/session/text.h"
+#include "core/geometry/volume.h"
 #include "io/atomic_file.h"
 #include "io/dicom_series.h"
 #include "io/image_io.h"

@@ -1,7 +1,7 @@
 // `trusmesh phantom -o DIR [--seed S] [--spacing MM] [--mesh-resolution N]
 // [--difficulty easy|clinical|hard] [--faded-sectors N] [--calcifications N]`:
 // a synthetic 3D TRUS volume of a prostate-like gland with its ground truth
-// (core/phantom.h). The preset is applied first (apply_difficulty), then the
+// (core/synthetic/phantom.h). The preset is applied first (apply_difficulty), then the
 // options given explicitly, which override it; without one the phantom is
 // the default one, byte for byte as before. Writes
 //   DIR/volume.mha        the volume (uint8, compressed, non-identity direction)
@@ -11,11 +11,11 @@
 //                         the boundary is visible, image "volume.mha" + SHA-256,
 //                         the phantom's metadata (io/phantom_metadata_json.h;
 //                         with a preset also its name and what the visibility
-//                         query needs, core/phantom_visibility.h)
+//                         query needs, core/synthetic/phantom_visibility.h)
 // and prints one summary line. Every file is written atomically.
 #include "app/cli/commands.h"
 
-#include "core/phantom.h"
+#include "core/synthetic/phantom.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"

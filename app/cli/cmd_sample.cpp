@@ -1,7 +1,7 @@
 // `trusmesh sample TRUTH --scheme {1,2,3} --count N [--seed S] [--noise MM]
 // [--noise-kind white|hand] [--noise-corr MM] -o SESSION.json`: cuts contours
 // from a true surface by one of the seed paper's sampling schemes (Sec. 3.2;
-// core/shapes.h sample_contours) and writes them as a session, every contour
+// core/synthetic/shapes.h sample_contours) and writes them as a session, every contour
 // with its plane. TRUTH is a closed mesh (.stl .obj .ply .vtp) or a label map
 // (.nii.gz ..., its smoothed surface). --count is the number of contours in
 // every scheme: scheme 3 draws N planes with one or two arcs each and keeps
@@ -15,9 +15,9 @@
 #include "app/cli/validators.h"
 
 #include "app/cli/truth.h"
-#include "core/session.h"
-#include "core/shapes.h"
-#include "core/study.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
+#include "core/study/study.h"
 #include "io/atomic_file.h"
 #include "io/session_json.h"
 

@@ -3,7 +3,7 @@
 // [--noise MM[,MM...] | --noise LO..HI] [--noise-kind white,hand]
 // [--noise-corr MM] [--uncertainty MM[,MM...]] [--dice] -o DIR`: the
 // validation study of the seed paper's Sec. 3.2 (Figs. 12-13) against
-// baselines, planned and run by core/study_runner.h (which describes the
+// baselines, planned and run by core/study/study_runner.h (which describes the
 // cases and the methods). Writes DIR/study.csv (one row per case and fit),
 // DIR/study.md (mean ± sd tables; pivoted by noise kind x sigma when there is
 // more than one noise condition), DIR/study.png (gnuplot: against the number
@@ -27,8 +27,8 @@
 
 #include "app/cli/truth.h"
 #include "core/parallel.h"
-#include "core/study.h"
-#include "core/study_runner.h"
+#include "core/study/study.h"
+#include "core/study/study_runner.h"
 #include "io/atomic_file.h"
 #include "io/iso_surface.h"
 #include "vspring/deform.h"

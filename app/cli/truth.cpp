@@ -1,6 +1,6 @@
 // app/cli/truth.cpp — reading a truth surface from a mesh or a label map.
 #include "app/cli/truth.h"
-#include "core/text.h"
+#include "core/session/text.h"
 
 #include "io/atomic_file.h"
 #include "io/label_surface.h"

@@ -4,7 +4,7 @@
 // against it as the commands report them (eval --json, assist --report).
 #pragma once
 
-#include "core/evaluate.h"
+#include "core/study/evaluate.h"
 #include "vspring/mesh.h"
 
 #include <nlohmann/json.hpp>

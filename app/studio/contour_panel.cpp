@@ -1,7 +1,7 @@
 #include "app/studio/contour_panel.h"
 
 #include "app/studio/colors.h"
-#include "core/contour_list.h"
+#include "core/session/contour_list.h"
 
 #include <QDoubleSpinBox>
 #include <QFormLayout>

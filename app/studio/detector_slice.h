@@ -1,7 +1,7 @@
 // app/studio/detector_slice.h — what the studio's detector users share
 // (issue 12: proposing, app/studio/proposal.h; snapping, app/studio/snapping.h):
 // the slice the boundary detector reads and the probe's beam. The slice is
-// a SliceGrid of the plane sampled from the volume (core/boundary_detector.h
+// a SliceGrid of the plane sampled from the volume (core/assist/boundary_detector.h
 // sample_slice, `raw` kept unfiltered for the detector's drop-out test) and
 // median speckle-reduced (io/speckle.h), as docs/assist.md prescribes; the
 // beam comes from the session's phantom metadata ("phantom", `trusmesh
@@ -10,10 +10,10 @@
 // Frames: the grid in plane mm (u, v) of `plane`; the beam in world LPS mm.
 #pragma once
 
-#include "core/boundary_detector.h"
-#include "core/session.h"
-#include "core/slice_plane.h"
-#include "core/volume.h"
+#include "core/assist/boundary_detector.h"
+#include "core/session/session.h"
+#include "core/geometry/slice_plane.h"
+#include "core/geometry/volume.h"
 #include "io/speckle.h"
 
 #include <optional>

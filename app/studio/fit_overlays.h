@@ -10,8 +10,8 @@
 #pragma once
 
 #include "app/studio/vtk_helpers.h"
-#include "core/shapes.h"
-#include "core/slice_plane.h"
+#include "core/synthetic/shapes.h"
+#include "core/geometry/slice_plane.h"
 #include "vspring/mesh.h"
 
 #include <vtkNew.h>

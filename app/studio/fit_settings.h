@@ -2,7 +2,7 @@
 // studio's undo of fit settings and its live fit (no Qt).
 #pragma once
 
-#include "core/session.h"
+#include "core/session/session.h"
 #include "vspring/deform.h"
 
 #include <vector>

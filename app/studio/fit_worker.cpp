@@ -1,7 +1,7 @@
 #include "app/studio/fit_worker.h"
 
 #include "app/studio/fit_settings.h"
-#include "core/guidance.h"
+#include "core/assist/guidance.h"
 #include "vspring/errors.h"
 #include "vspring/subdivision.h"
 

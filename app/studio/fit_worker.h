@@ -14,12 +14,12 @@
 //
 // With each surface come what the views and the panel need, computed in the
 // worker too: mesh statistics (volume, area, Euler), the support map
-// (core/guidance.h), the unsupported area, the drawing warnings and a
+// (core/assist/guidance.h), the unsupported area, the drawing warnings and a
 // MeshSlicer for the 2D outline.
 #pragma once
 
-#include "core/session.h"
-#include "core/shapes.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
 #include "vspring/deform.h"
 #include "vspring/validate.h"
 

@@ -4,7 +4,7 @@
 #include "app/studio/slice_coordinator.h"
 #include "app/studio/slice_view_widget.h"
 #include "app/studio/volume_view_widget.h"
-#include "core/contour_list.h"
+#include "core/session/contour_list.h"
 
 #include <QCoreApplication>
 #include <QElapsedTimer>

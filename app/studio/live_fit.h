@@ -5,7 +5,7 @@
 // surface's cut through the current slice, updated as the plane moves) and
 // the Fit panel (numbers, unsupported area and how much the last change
 // reduced it, warnings, conflicts). "Next plane" (key N) orients the slice
-// through the least-supported region (core/guidance.h next_plane). A conflict
+// through the least-supported region (core/assist/guidance.h next_plane). A conflict
 // clicked in the panel selects its two contours, moves the slice to the
 // down-weighted one's plane and marks the down-weighted stretch (dashed red,
 // 2D and 3D) until the selection changes or a result without it arrives.
@@ -18,7 +18,7 @@
 #include "app/studio/fit_overlays.h"
 #include "app/studio/fit_panel.h"
 #include "app/studio/fit_worker.h"
-#include "core/guidance.h"
+#include "core/assist/guidance.h"
 
 #include <QObject>
 

@@ -12,7 +12,7 @@
 #include "app/studio/live_fit.h"
 #include "app/studio/proposal.h"
 #include "app/studio/snapping.h"
-#include "core/contour_list.h"
+#include "core/session/contour_list.h"
 #include "io/session_json.h"
 
 #include <QAction>

@@ -7,7 +7,7 @@
 #include "app/studio/slice_coordinator.h"
 #include "app/studio/slice_view_widget.h"
 #include "app/studio/detector_slice.h"
-#include "core/assist.h"
+#include "core/assist/assist.h"
 
 #include <QCoreApplication>
 #include <QElapsedTimer>
@@ -279,7 +279,7 @@ bool ProposalController::propose() {
   Prior from = Prior::Surface;
   // The surface on screen (the final fit, or its preview while the final is
   // on its way): the prior without clicks, and with a beam how the boundary
-  // leans out of the plane (the grazing-beam refusal, core/assist.h).
+  // leans out of the plane (the grazing-beam refusal, core/assist/assist.h).
   std::shared_ptr<const FitOutcome> surface = live_fit_->fittedOutcome();
   if (!surface || !surface->slicer) surface = live_fit_->shown();
   if (surface && !surface->ok()) surface.reset();

@@ -1,5 +1,5 @@
 // app/studio/proposal.h — "Propose contours" (key P, issue 12 item 3): on the
-// current slice, the boundary detector (core/boundary_detector.h) searches
+// current slice, the boundary detector (core/assist/boundary_detector.h) searches
 // about a prior curve: the points of the stroke in progress when the user
 // has clicked some on the boundary in Draw mode (the ellipse through them,
 // clicks_prior; the stroke is consumed, not committed), otherwise the fitted
@@ -8,7 +8,7 @@
 // session's phantom metadata when it has one, off the GUI thread
 // (QtConcurrent), with the assist loop's detector settings and, with a
 // beam, its refusal of the points where the beam grazes the boundary
-// (core/assist.h accepted_pieces). The confident runs it finds wait, drawn in the 2D view as
+// (core/assist/assist.h accepted_pieces). The confident runs it finds wait, drawn in the 2D view as
 // dashed polylines coloured by confidence (red at the detector's threshold,
 // yellow, green at 1) with their length in mm; Enter accepts them all, a
 // click on one accepts only it, Esc discards them. Accepted runs become
@@ -21,9 +21,9 @@
 // world LPS mm (ProposedRun); the overlay in the 2D renderer's plane mm.
 #pragma once
 
-#include "core/boundary_detector.h"
-#include "core/session.h"
-#include "core/slice_plane.h"
+#include "core/assist/boundary_detector.h"
+#include "core/session/session.h"
+#include "core/geometry/slice_plane.h"
 
 #include <QFutureWatcher>
 #include <QObject>
@@ -43,7 +43,7 @@ class SliceCoordinator;
 class SliceViewWidget;
 
 /// The uncertainty sigma (mm) stored with each accepted run, as `trusmesh
-/// assist` does by default (core/assist.h AssistOptions::proposed_uncertainty_mm).
+/// assist` does by default (core/assist/assist.h AssistOptions::proposed_uncertainty_mm).
 inline constexpr double kProposedUncertaintyMm = 0.5;
 
 /// The overlay colour of a run point with `confidence` (RGB in [0, 1]):

@@ -2,7 +2,7 @@
 
 #include "app/studio/model/document.h"
 #include "app/studio/main_window.h"
-#include "core/speckle_filter.h"
+#include "core/assist/speckle_filter.h"
 #include "io/atomic_file.h"
 #include "io/session_json.h"
 

@@ -14,7 +14,7 @@
 // Discard keeps the last discarded copy as NAME.discarded.json.
 #pragma once
 
-#include "core/session.h"
+#include "core/session/session.h"
 
 #include <QObject>
 #include <QString>

@@ -1,6 +1,6 @@
 #include "app/studio/render_setup.h"
 
-#include "core/text.h"
+#include "core/session/text.h"
 
 #include <QOffscreenSurface>
 #include <QOpenGLContext>

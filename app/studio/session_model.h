@@ -1,12 +1,12 @@
 // app/studio/session_model.h — the open session (plain trusmesh::Session) with
 // what the studio adds around it: which contour is selected, which are hidden,
-// undo/redo (core/history.h History<Session>) and the unsaved-changes flag. Views observe
+// undo/redo (core/session/history.h History<Session>) and the unsaved-changes flag. Views observe
 // its signals.
 #pragma once
 
-#include "core/contour_list.h"
-#include "core/history.h"
-#include "core/session.h"
+#include "core/session/contour_list.h"
+#include "core/session/history.h"
+#include "core/session/session.h"
 
 #include <QObject>
 

@@ -3,10 +3,10 @@
 // other (ITK-SNAP's SliceWindowCoordinator); tools change it through setters.
 #pragma once
 
-#include "core/navigation_tool.h"
-#include "core/slice_plane.h"
-#include "core/volume.h"
-#include "core/window_level.h"
+#include "core/tools/navigation_tool.h"
+#include "core/geometry/slice_plane.h"
+#include "core/geometry/volume.h"
+#include "core/tools/window_level.h"
 #include "io/speckle.h"
 
 #include <QObject>
@@ -15,7 +15,7 @@
 
 namespace trusmesh::studio {
 
-/// The interaction mode of the 2D view (core/navigation_tool.h).
+/// The interaction mode of the 2D view (core/tools/navigation_tool.h).
 using Tool = trusmesh::StudioTool;
 
 class SliceCoordinator : public QObject {

@@ -1,6 +1,6 @@
 #include "app/studio/slice_reslicer.h"
 
-#include "core/plane_sampling.h"
+#include "core/geometry/plane_sampling.h"
 
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>

@@ -4,21 +4,21 @@
 // point plane.to_world(grid.point(i, j)); NaN outside the voxel-centre box.
 //
 // Two engines give the same pixels (tests/slice_reslicer_test.cpp):
-// - Engine::Rows (the default): core/plane_sampling.h row by row, the rows
+// - Engine::Rows (the default): core/geometry/plane_sampling.h row by row, the rows
 //   split over VTK's SMP thread pool (vtkSMPTools). 2.6-3.7x faster than
 //   vtkImageReslice for oblique planes (bench/reslice_bench.cpp).
 // - Engine::VtkImageReslice: vtkImageReslice (linear) fed the voxels in index
 //   space (origin 0, spacing 1, identity direction) with the 4x4 map from
-//   plane coordinates (u, v, w) mm to the continuous index (core/slice_plane.h
+//   plane coordinates (u, v, w) mm to the continuous index (core/geometry/slice_plane.h
 //   plane_to_index) as reslice axes. Kept as the reference the benchmark and
 //   the tests compare against.
 // VTK only (no Qt), so tests run it headless.
 #pragma once
 
-#include "core/slice_plane.h"
-#include "core/slice_view.h"
-#include "core/volume.h"
-#include "core/window_level.h"
+#include "core/geometry/slice_plane.h"
+#include "core/tools/slice_view.h"
+#include "core/geometry/volume.h"
+#include "core/tools/window_level.h"
 
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>

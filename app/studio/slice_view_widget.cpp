@@ -2,7 +2,7 @@
 
 #include "app/studio/colors.h"
 #include "app/studio/vtk_helpers.h"
-#include "core/contour_list.h"
+#include "core/session/contour_list.h"
 
 #include <QMouseEvent>
 #include <QTimer>

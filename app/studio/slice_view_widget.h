@@ -19,16 +19,16 @@
 // The event handler is thin: it turns a Qt mouse event into screen (device
 // px) and plane (mm) coordinates once, asks core's tool_for_button() which
 // tool takes it, and calls that Qt-free tool's push / drag / release
-// (core/navigation_tool.h, core/drawing_tool.h, core/window_level.h).
+// (core/tools/navigation_tool.h, core/tools/drawing_tool.h, core/tools/window_level.h).
 #pragma once
 
 #include "app/studio/session_model.h"
 #include "app/studio/slice_coordinator.h"
 #include "app/studio/slice_reslicer.h"
-#include "core/drawing_tool.h"
-#include "core/navigation_tool.h"
-#include "core/slice_view.h"
-#include "core/window_level.h"
+#include "core/tools/drawing_tool.h"
+#include "core/tools/navigation_tool.h"
+#include "core/tools/slice_view.h"
+#include "core/tools/window_level.h"
 #include "io/speckle.h"
 
 #include <QElapsedTimer>

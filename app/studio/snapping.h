@@ -2,7 +2,7 @@
 // with snapping on, a finished freehand stroke or clicked polyline is moved
 // onto the boundary the image shows within +-2 mm where the boundary
 // detector is confident, and stays exactly as drawn where it is not
-// (core/contour_snap.h, docs/assist.md "Snapping"). The slice is sampled and
+// (core/assist/contour_snap.h, docs/assist.md "Snapping"). The slice is sampled and
 // median speckle-reduced as for proposing (app/studio/detector_slice.h), with
 // the probe's beam from the session's phantom metadata when it has one. The
 // snapped contour records source "snapped" and the detector's per-point
@@ -22,10 +22,10 @@
 // Frames: strokes in plane mm (u, v) of the plane drawn on; contours in world LPS mm.
 #pragma once
 
-#include "core/contour_snap.h"
-#include "core/drawing_tool.h"
-#include "core/session.h"
-#include "core/slice_plane.h"
+#include "core/assist/contour_snap.h"
+#include "core/tools/drawing_tool.h"
+#include "core/session/session.h"
+#include "core/geometry/slice_plane.h"
 
 #include <QObject>
 #include <QString>
@@ -67,7 +67,7 @@ class SnapController : public QObject {
   const SnapReport& last() const { return last_; }
   /// The last snap in a sentence, for the status bar ("" before the first).
   const QString& summary() const { return summary_; }
-  /// The snapping settings (band +-2 mm, confidence 0.5, runs of 6 mm; core/contour_snap.h).
+  /// The snapping settings (band +-2 mm, confidence 0.5, runs of 6 mm; core/assist/contour_snap.h).
   const SnapOptions& options() const { return options_; }
 
  signals:

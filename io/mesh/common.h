@@ -4,7 +4,7 @@
 // writer takes, and small text helpers. No VTK here (io/mesh/vtk_session.h).
 #pragma once
 
-#include "core/world_frame.h"
+#include "core/geometry/world_frame.h"
 #include "io/atomic_file.h"
 #include "io/space.h"
 #include "vspring/mesh.h"
@@ -38,7 +38,7 @@ struct Faces {
   int at(Eigen::Index f, int k) const { return data[f * corners + k]; }
 };
 
-/// As for contours (core/world_frame.h: the bound of io/json_util.h and vspring's fit).
+/// As for contours (core/geometry/world_frame.h: the bound of io/json_util.h and vspring's fit).
 constexpr double kAbsurdMm = kMaxCoordinateMm;
 /// Bound on every element count before anything is allocated.
 constexpr std::uint64_t kMaxCount = static_cast<std::uint64_t>(std::numeric_limits<int>::max()) / 4;

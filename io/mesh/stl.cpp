@@ -9,7 +9,7 @@
 // 9.1), so the byte/stream versions go through a private temporary file.
 #include "io/mesh/stl.h"
 
-#include "core/text.h"
+#include "core/session/text.h"
 
 #include "io/mesh/vtk_session.h"
 

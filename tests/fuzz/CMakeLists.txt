@@ -21,8 +21,8 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOCore IOGeometr
 set(TRUSMESH_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
 add_library(trusmesh_readers_fuzz STATIC
-  ${PROJECT_SOURCE_DIR}/core/session.cpp  # session_json: the contour source names
-  ${PROJECT_SOURCE_DIR}/core/speckle_filter.cpp  # session_json: the display's speckle filter names
+  ${PROJECT_SOURCE_DIR}/core/session/session.cpp  # session_json: the contour source names
+  ${PROJECT_SOURCE_DIR}/core/assist/speckle_filter.cpp  # session_json: the display's speckle filter names
   ${PROJECT_SOURCE_DIR}/io/atomic_file.cpp
   ${PROJECT_SOURCE_DIR}/io/json_util.cpp
   ${PROJECT_SOURCE_DIR}/io/markups_json.cpp

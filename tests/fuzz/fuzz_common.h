@@ -3,7 +3,7 @@
 // the comparisons of parsed sessions.
 #pragma once
 
-#include "core/session.h"
+#include "core/session/session.h"
 
 #include <cstdio>
 #include <cstdlib>

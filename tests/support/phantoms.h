@@ -8,9 +8,9 @@
 // the probe's beam, as the studio does. Header-only; test support, not product code.
 #pragma once
 
-#include "core/boundary_detector.h"
-#include "core/contour_snap.h"
-#include "core/phantom.h"
+#include "core/assist/boundary_detector.h"
+#include "core/assist/contour_snap.h"
+#include "core/synthetic/phantom.h"
 #include "io/speckle.h"
 
 #include <Eigen/Core>

@@ -13,7 +13,7 @@
 
 namespace trusmesh::test {
 
-/// The hand-noise model of core/shapes.cpp (add_hand_noise): across the line,
+/// The hand-noise model of core/synthetic/shapes.cpp (add_hand_noise): across the line,
 /// a constant N(0, sigma^2 / 2) plus a smooth Gaussian process of variance
 /// sigma^2 / 2 and correlation exp(-ds^2 / 2 l^2) along the arc (32 random
 /// Fourier features). `normal` gives each point's unit normal (plane mm).

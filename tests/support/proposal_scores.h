@@ -4,9 +4,9 @@
 // their plane. Header-only; test support, not product code.
 #pragma once
 
-#include "core/assist.h"
-#include "core/mesh_slicer.h"
-#include "core/slice_plane.h"
+#include "core/assist/assist.h"
+#include "core/geometry/mesh_slicer.h"
+#include "core/geometry/slice_plane.h"
 #include "tests/support/plane_curves.h"
 
 #include <Eigen/Core>

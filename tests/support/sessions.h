@@ -2,7 +2,7 @@
 // from. Header-only. Frames: world LPS mm.
 #pragma once
 
-#include "core/session.h"
+#include "core/session/session.h"
 
 #include <Eigen/Core>
 

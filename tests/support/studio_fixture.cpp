@@ -1,6 +1,6 @@
 #include "studio_fixture.h"
 
-#include "core/phantom.h"
+#include "core/synthetic/phantom.h"
 #include "io/image_io.h"
 #include "io/phantom_metadata_json.h"
 #include "io/session_json.h"

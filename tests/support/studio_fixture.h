@@ -9,8 +9,8 @@
 #pragma once
 
 #include "app/studio/main_window.h"
-#include "core/session.h"
-#include "core/volume.h"
+#include "core/session/session.h"
+#include "core/geometry/volume.h"
 
 #include <gtest/gtest.h>
 
@@ -27,7 +27,7 @@
 #include <string>
 
 namespace trusmesh {
-struct Phantom;  // core/phantom.h
+struct Phantom;  // core/synthetic/phantom.h
 }
 
 namespace trusmesh::testing {

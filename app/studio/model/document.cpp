@@ -1,7 +1,7 @@
 #include "app/studio/model/document.h"
 
-#include "core/phantom.h"
-#include "core/text.h"
+#include "core/synthetic/phantom.h"
+#include "core/session/text.h"
 #include "io/session_json.h"
 
 #include <cstdlib>

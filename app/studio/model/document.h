@@ -14,9 +14,9 @@
 // load watcher stay there.
 #pragma once
 
-#include "core/session.h"
-#include "core/volume.h"
-#include "core/window_level.h"
+#include "core/session/session.h"
+#include "core/geometry/volume.h"
+#include "core/tools/window_level.h"
 #include "io/image_io.h"
 
 #include <memory>
@@ -70,7 +70,7 @@ struct LoadedImage {
 /// Reads an image and its checksum; never throws (errors go to .error).
 LoadedImage load_image(const std::string& path, const io::Progress& progress);
 
-/// The built-in phantom (core/phantom.h, coarse voxels) with its demo
+/// The built-in phantom (core/synthetic/phantom.h, coarse voxels) with its demo
 /// session: the default until data/synthetic/phantom exists on disk.
 LoadedImage make_builtin_phantom(const io::Progress& progress);
 

@@ -1,8 +1,8 @@
 #include "app/studio/model/export_jobs.h"
 
 #include "app/studio/fit_settings.h"
-#include "core/text.h"
-#include "core/voxelize.h"
+#include "core/session/text.h"
+#include "core/geometry/voxelize.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"

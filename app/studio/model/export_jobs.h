@@ -12,9 +12,9 @@
 // and the worker thread's watcher, and calls these.
 #pragma once
 
-#include "core/mesh_check.h"
-#include "core/session.h"
-#include "core/voxel_grid.h"
+#include "core/geometry/mesh_check.h"
+#include "core/session/session.h"
+#include "core/geometry/voxel_grid.h"
 #include "io/space.h"
 #include "vspring/deform.h"
 #include "vspring/mesh.h"
