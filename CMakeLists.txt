@@ -37,7 +37,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # Layering (see README "Architecture"):
 #   vspring -> Eigen only
-#   core    -> vspring (+ CGAL for robust predicates), no Qt
+#   core    -> vspring (+ CGAL for robust predicates), no Qt; in rooms, each a
+#              library using only the rooms beneath it (core/CMakeLists.txt):
+#              geometry < session < tools | assist | synthetic < study
 #   io      -> core, VTK, ITK, nlohmann-json, no Qt
 #   app     -> everything, the only place that knows Qt
 add_subdirectory(vspring)
