@@ -1,11 +1,11 @@
 // The studio's slice reslicing (issue 4: reslice_ms <= 5 for a 256^3 volume):
-// app/studio/slice_reslicer.h's two engines on the same oblique planes, a
+// app/studio/views/slice_reslicer.h's two engines on the same oblique planes, a
 // 750 x 916 grid (the studio's slice view in its 1600 x 1000 window) across a
 // 256^3 float volume with 0.5 mm voxels and a rotated direction matrix.
 //   build/bench/reslice_bench --benchmark_min_time=2
 // Threads: VTK's SMP pool (TBB in Debian's VTK) for both; pass
 // VTK_SMP_MAX_THREADS=1 for one core.
-#include "app/studio/slice_reslicer.h"
+#include "app/studio/views/slice_reslicer.h"
 
 #include <benchmark/benchmark.h>
 

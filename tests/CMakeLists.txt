@@ -170,7 +170,7 @@ if(TARGET trusmesh_studio)
   add_dependencies(studio_gui_test trusmesh-studio)  # one test runs the binary (--screenshot)
   # The window around the views: 3D rotation and marker, status bar, File menu, loading, crossings.
   trusmesh_gui_test(studio_view_gui_test SOURCES studio_view_gui_test.cpp LIBS trusmesh_studio trusmesh_io Qt5::Test)
-  # The live fit (app/studio/live_fit.h): runs `trusmesh fit` and `trusmesh-studio --benchmark-fit`.
+  # The live fit (app/studio/fit/live_fit.h): runs `trusmesh fit` and `trusmesh-studio --benchmark-fit`.
   trusmesh_gui_test(studio_fit_gui_test SOURCES studio_fit_gui_test.cpp LIBS trusmesh_studio trusmesh_io nlohmann_json::nlohmann_json Qt5::Test)
   target_compile_definitions(studio_fit_gui_test PRIVATE TRUSMESH_STUDIO="$<TARGET_FILE:trusmesh-studio>")
   add_dependencies(studio_fit_gui_test trusmesh-studio trusmesh)
@@ -194,11 +194,11 @@ if(TARGET assist_cli_test)  # runs `trusmesh phantom` and `trusmesh assist`
   add_dependencies(assist_cli_test trusmesh)
 endif()
 trusmesh_test(contour_snap_test SOURCES contour_snap_test.cpp LIBS trusmesh_io trusmesh_core)  # issue 12: snapping strokes (core/assist/contour_snap.h)
-# issue 12: Propose contours in the studio (P, Enter, a click, Esc; app/studio/proposal.h)
+# issue 12: Propose contours in the studio (P, Enter, a click, Esc; app/studio/assist/proposal.h)
 if(TARGET trusmesh_studio)
   trusmesh_gui_test(studio_assist_gui_test SOURCES studio_assist_gui_test.cpp LIBS trusmesh_studio trusmesh_io trusmesh_core Qt5::Test)
 endif()
-# issue 12: snapping in Draw mode (G) and View > Speckle reduction (K) in the studio (app/studio/snapping.h)
+# issue 12: snapping in Draw mode (G) and View > Speckle reduction (K) in the studio (app/studio/assist/snapping.h)
 if(TARGET trusmesh_studio)
   trusmesh_gui_test(studio_snap_speckle_gui_test SOURCES studio_snap_speckle_gui_test.cpp
     LIBS trusmesh_studio trusmesh_io trusmesh_core nlohmann_json::nlohmann_json Qt5::Test)

@@ -1,10 +1,10 @@
-// The studio's reslicer (app/studio/slice_reslicer.h), both engines (its own
+// The studio's reslicer (app/studio/views/slice_reslicer.h), both engines (its own
 // row sampler on VTK's thread pool, and vtkImageReslice fed in index space):
 // every output pixel equals Volume::sample at the world point of that pixel,
 // on random oblique planes of a volume whose direction matrix is not the
 // identity, with anisotropic spacing and a non-zero origin; and the two
 // engines agree with each other. VTK only: runs headless.
-#include "app/studio/slice_reslicer.h"
+#include "app/studio/views/slice_reslicer.h"
 
 #include <gtest/gtest.h>
 #include <vtkImageData.h>

@@ -1,5 +1,5 @@
 // GUI tests of "Propose contours" in the studio (issue 12 item 3,
-// app/studio/proposal.h; label `gui`: under xvfb-run with Mesa's llvmpipe).
+// app/studio/assist/proposal.h; label `gui`: under xvfb-run with Mesa's llvmpipe).
 // On the phantom (core/synthetic/phantom.h at 0.6 mm voxels, written once per run with
 // its demo session and phantom metadata, opened as a session) with the live
 // fit's surface: P proposes runs that lie on the phantom's true surface and
@@ -12,13 +12,13 @@
 // is consumed). The 3D view frames the contours and the surface once they
 // appear, R shows the whole volume again, a refit never moves the camera
 // (neither one the view placed nor one the user rotated).
-#include "app/studio/colors.h"
-#include "app/studio/live_fit.h"
+#include "app/studio/views/colors.h"
+#include "app/studio/fit/live_fit.h"
 #include "app/studio/main_window.h"
-#include "app/studio/proposal.h"
+#include "app/studio/assist/proposal.h"
 #include "app/studio/session_model.h"
-#include "app/studio/slice_view_widget.h"
-#include "app/studio/volume_view_widget.h"
+#include "app/studio/views/slice_view_widget.h"
+#include "app/studio/views/volume_view_widget.h"
 #include "core/geometry/mesh_slicer.h"
 #include "core/synthetic/phantom.h"
 #include "core/geometry/surface_distance.h"

@@ -7,7 +7,7 @@
 // `trusmesh` command line, and run trusmesh-studio as a process where a
 // real kill is needed.
 #include "app/studio/export_actions.h"
-#include "app/studio/live_fit.h"
+#include "app/studio/fit/live_fit.h"
 #include "app/studio/main_window.h"
 #include "app/studio/recovery.h"
 #include "core/geometry/mesh_check.h"

@@ -7,15 +7,15 @@
 // contour uncertainty is edited (and undone) in the Fit panel; a displaced
 // contour's conflict is listed, and clicking it selects both contours, goes
 // to the down-weighted one's plane and marks the stretch in dashed red.
-#include "app/studio/contour_panel.h"
-#include "app/studio/fit_panel.h"
-#include "app/studio/fit_worker.h"
-#include "app/studio/live_fit.h"
+#include "app/studio/panels/contour_panel.h"
+#include "app/studio/panels/fit_panel.h"
+#include "app/studio/fit/fit_worker.h"
+#include "app/studio/fit/live_fit.h"
 #include "app/studio/main_window.h"
 #include "app/studio/recovery.h"
-#include "app/studio/render_setup.h"
-#include "app/studio/slice_view_widget.h"
-#include "app/studio/volume_view_widget.h"
+#include "app/studio/views/render_setup.h"
+#include "app/studio/views/slice_view_widget.h"
+#include "app/studio/views/volume_view_widget.h"
 #include "core/session/contour_list.h"
 #include "core/assist/guidance.h"
 #include "core/geometry/mesh_check.h"

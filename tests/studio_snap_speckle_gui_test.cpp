@@ -1,6 +1,6 @@
 // GUI tests of snapping in Draw mode (G) and View > Speckle reduction (K)
-// in the studio (issue 12 item 3; app/studio/snapping.h, the speckle part of
-// app/studio/slice_view_widget.h; label `gui`: under xvfb-run with Mesa's
+// in the studio (issue 12 item 3; app/studio/assist/snapping.h, the speckle part of
+// app/studio/views/slice_view_widget.h; label `gui`: under xvfb-run with Mesa's
 // llvmpipe). On the phantom at --difficulty clinical (core/synthetic/phantom.h, seed 4,
 // 0.55 mm voxels as tests/contour_snap_test.cpp; written once per run with
 // its demo session and phantom metadata, hence the probe's beam, and opened
@@ -20,9 +20,9 @@
 // snapped drag (docs/img/snapping.png is made from it with trusmesh-studio).
 #include "app/studio/main_window.h"
 #include "app/studio/session_model.h"
-#include "app/studio/slice_coordinator.h"
-#include "app/studio/slice_view_widget.h"
-#include "app/studio/snapping.h"
+#include "app/studio/views/slice_coordinator.h"
+#include "app/studio/views/slice_view_widget.h"
+#include "app/studio/assist/snapping.h"
 #include "core/geometry/mesh_slicer.h"
 #include "core/synthetic/phantom.h"
 #include "core/synthetic/phantom_visibility.h"

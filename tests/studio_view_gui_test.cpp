@@ -6,7 +6,7 @@
 // view's highlight of the contours on the current plane.
 // (studio_gui_test.cpp has drawing, reslicing exactness, window/level,
 // navigation, sessions and screenshots.)
-#include "app/studio/colors.h"
+#include "app/studio/views/colors.h"
 #include "app/studio/main_window.h"
 #include "core/session/contour_list.h"
 #include "io/image_io.h"

@@ -3,6 +3,11 @@
 # trusmesh_studio_model (model/CMakeLists.txt, added by app/): the Qt-free
 # models (the document, the export jobs), tested headless.
 # trusmesh_studio: everything but main(), linked by the GUI tests.
+# Folders: views/ (the 2D and 3D views, their shared state, reslicing, VTK
+# helpers), panels/ (the contour and fit panels), fit/ (the live fit: worker,
+# overlays, wiring), assist/ (assisted contouring: proposing, snapping, the
+# detector's slice), model/ (the Qt-free document models); here the wiring:
+# main_window, the session model, exports, recovery, the benchmarks, main().
 find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Concurrent)
 # Debian's VTK 9.1 exports VTK::mpi linking MPI::MPI_C; nothing here uses
 # MPI, but the target must exist or generating this directory fails.
@@ -14,26 +19,26 @@ find_package(VTK REQUIRED COMPONENTS
   GUISupportQt RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
   InteractionStyle InteractionWidgets)
 
-add_library(trusmesh_reslice STATIC slice_reslicer.cpp)
+add_library(trusmesh_reslice STATIC views/slice_reslicer.cpp)
 target_link_libraries(trusmesh_reslice PUBLIC trusmesh_core VTK::CommonCore VTK::CommonDataModel VTK::ImagingCore)
 
 add_library(trusmesh_studio STATIC
   benchmark.cpp
-  contour_panel.cpp
   fit_benchmark.cpp
-  fit_overlays.cpp
-  fit_panel.cpp
-  fit_worker.cpp
-  live_fit.cpp
   export_actions.cpp
   main_window.cpp
   recovery.cpp
-  render_setup.cpp
   session_model.cpp
-  slice_coordinator.cpp
-  slice_view_widget.cpp
-  volume_view_widget.cpp
-  vtk_helpers.cpp
+  panels/contour_panel.cpp
+  panels/fit_panel.cpp
+  fit/fit_overlays.cpp
+  fit/fit_worker.cpp
+  fit/live_fit.cpp
+  views/render_setup.cpp
+  views/slice_coordinator.cpp
+  views/slice_view_widget.cpp
+  views/volume_view_widget.cpp
+  views/vtk_helpers.cpp
 )
 set_target_properties(trusmesh_studio PROPERTIES AUTOMOC ON)
 target_compile_definitions(trusmesh_studio PRIVATE TRUSMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -47,8 +52,8 @@ target_link_libraries(trusmesh-studio PRIVATE trusmesh_studio)
 vtk_module_autoinit(TARGETS trusmesh-studio MODULES ${VTK_LIBRARIES})
 
 # Propose contours (P, issue 12): the boundary detector's runs on the current slice.
-target_sources(trusmesh_studio PRIVATE proposal.cpp)
+target_sources(trusmesh_studio PRIVATE assist/proposal.cpp)
 
 # View > Speckle reduction and snapping in Draw mode (issue 12): the detector's
 # slice and beam shared by proposing and snapping, and the snap controller (G).
-target_sources(trusmesh_studio PRIVATE detector_slice.cpp snapping.cpp)
+target_sources(trusmesh_studio PRIVATE assist/detector_slice.cpp assist/snapping.cpp)

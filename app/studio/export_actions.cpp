@@ -1,6 +1,6 @@
 #include "app/studio/export_actions.h"
 
-#include "app/studio/live_fit.h"
+#include "app/studio/fit/live_fit.h"
 #include "app/studio/main_window.h"
 #include "io/atomic_file.h"
 #include "io/markups_json.h"

@@ -1,6 +1,6 @@
 #include "app/studio/fit_benchmark.h"
 
-#include "app/studio/live_fit.h"
+#include "app/studio/fit/live_fit.h"
 #include "app/studio/main_window.h"
 
 #include <QApplication>

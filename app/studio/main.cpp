@@ -4,13 +4,13 @@
 //                 [--speckle off|median|curvature|anisotropic]
 #include "app/studio/benchmark.h"
 #include "app/studio/fit_benchmark.h"
-#include "app/studio/live_fit.h"
+#include "app/studio/fit/live_fit.h"
 #include "app/studio/main_window.h"
 #include "app/studio/export_actions.h"
 #include "app/studio/recovery.h"
-#include "app/studio/render_setup.h"
-#include "app/studio/slice_coordinator.h"
-#include "app/studio/slice_view_widget.h"
+#include "app/studio/views/render_setup.h"
+#include "app/studio/views/slice_coordinator.h"
+#include "app/studio/views/slice_view_widget.h"
 #include "io/speckle.h"
 
 #include <QApplication>

@@ -8,10 +8,10 @@
 
 #include "app/studio/export_actions.h"
 #include "app/studio/recovery.h"
-#include "app/studio/render_setup.h"
-#include "app/studio/live_fit.h"
-#include "app/studio/proposal.h"
-#include "app/studio/snapping.h"
+#include "app/studio/views/render_setup.h"
+#include "app/studio/fit/live_fit.h"
+#include "app/studio/assist/proposal.h"
+#include "app/studio/assist/snapping.h"
 #include "core/session/contour_list.h"
 #include "io/session_json.h"
 

@@ -8,12 +8,12 @@
 // core/ (tools, geometry), the model/ library and the views.
 #pragma once
 
-#include "app/studio/contour_panel.h"
+#include "app/studio/panels/contour_panel.h"
 #include "app/studio/model/document.h"
 #include "app/studio/session_model.h"
-#include "app/studio/slice_coordinator.h"
-#include "app/studio/slice_view_widget.h"
-#include "app/studio/volume_view_widget.h"
+#include "app/studio/views/slice_coordinator.h"
+#include "app/studio/views/slice_view_widget.h"
+#include "app/studio/views/volume_view_widget.h"
 
 #include "vspring/mesh.h"
 
@@ -34,9 +34,9 @@ class QToolButton;
 namespace trusmesh::studio {
 class ExportActions;  // app/studio/export_actions.h
 class Recovery;       // app/studio/recovery.h
-class LiveFit;        // app/studio/live_fit.h
-class ProposalController;  // app/studio/proposal.h
-class SnapController;      // app/studio/snapping.h
+class LiveFit;        // app/studio/fit/live_fit.h
+class ProposalController;  // app/studio/assist/proposal.h
+class SnapController;      // app/studio/assist/snapping.h
 }  // namespace trusmesh::studio
 
 namespace trusmesh::studio {

@@ -1,6 +1,6 @@
 #include "app/studio/session_model.h"
 
-#include "app/studio/fit_settings.h"
+#include "app/studio/model/fit_settings.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -47,7 +47,7 @@ using SliceFilter = std::function<void(std::vector<float>& pixels, const SliceGr
 BoundaryDetectorOptions assist_detector_options();
 
 /// The stretches of a proposed run to accept as contours (the loop's step 4;
-/// also the studio's P, app/studio/proposal.cpp): `trim_mm` off each end;
+/// also the studio's P, app/studio/assist/proposal.cpp): `trim_mm` off each end;
 /// with a beam, split where it grazes the boundary, |cos(beam, boundary
 /// normal)| < `min_beam_cos` (no specular echo and no step there: at
 /// `clinical` most of the detector's invisible points); pieces shorter than

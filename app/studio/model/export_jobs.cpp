@@ -1,6 +1,6 @@
 #include "app/studio/model/export_jobs.h"
 
-#include "app/studio/fit_settings.h"
+#include "app/studio/model/fit_settings.h"
 #include "core/session/text.h"
 #include "core/geometry/voxelize.h"
 #include "io/atomic_file.h"
