@@ -4,7 +4,7 @@
 # models (the document, the export jobs), tested headless.
 # trusmesh_studio: everything but main(), linked by the GUI tests.
 # Folders: views/ (the 2D and 3D views, their shared state, reslicing, VTK
-# helpers), panels/ (the contour and fit panels), fit/ (the live fit: worker,
+# helpers), panels/ (the contour and fit panels, their wheel guard), fit/ (the live fit: worker,
 # overlays, wiring), assist/ (assisted contouring: proposing, snapping, the
 # detector's slice), model/ (the Qt-free document models); here the wiring:
 # main_window, the session model, exports, recovery, the benchmarks, main().
@@ -31,6 +31,7 @@ add_library(trusmesh_studio STATIC
   session_model.cpp
   panels/contour_panel.cpp
   panels/fit_panel.cpp
+  panels/wheel_guard.cpp
   fit/fit_overlays.cpp
   fit/fit_worker.cpp
   fit/live_fit.cpp
