@@ -3,8 +3,8 @@
 // front end reports the same fields. docs/formats.md, "Fit report".
 #pragma once
 
-#include "core/mesh_check.h"
-#include "core/session.h"
+#include "core/geometry/mesh_check.h"
+#include "core/session/session.h"
 #include "vspring/deform.h"
 
 #include <nlohmann/json.hpp>

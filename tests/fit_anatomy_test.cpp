@@ -2,10 +2,10 @@
 // the smoothing comes from the contours (sigma estimated where they cross),
 // every fit converges. Analytic shapes in code; real glands (MSD label maps)
 // where ../shared/data is present.
-#include "core/mesh_check.h"
-#include "core/session.h"
-#include "core/shapes.h"
-#include "core/study.h"
+#include "core/geometry/mesh_check.h"
+#include "core/session/session.h"
+#include "core/synthetic/shapes.h"
+#include "core/study/study.h"
 #include "io/label_surface.h"
 #include "vspring/deform.h"
 

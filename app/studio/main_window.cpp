@@ -5,15 +5,15 @@
 // a few dozen lines of Qt wiring with no logic of its own; the logic lives
 // in core/, app/studio/model/ and the views and controllers it connects.
 #include "app/studio/main_window.h"
-#include "app/studio/wheel_guard.h"
+#include "app/studio/panels/wheel_guard.h"
 
 #include "app/studio/export_actions.h"
 #include "app/studio/recovery.h"
-#include "app/studio/render_setup.h"
-#include "app/studio/live_fit.h"
-#include "app/studio/proposal.h"
-#include "app/studio/snapping.h"
-#include "core/contour_list.h"
+#include "app/studio/views/render_setup.h"
+#include "app/studio/fit/live_fit.h"
+#include "app/studio/assist/proposal.h"
+#include "app/studio/assist/snapping.h"
+#include "core/session/contour_list.h"
 #include "io/session_json.h"
 
 #include <QAction>
