@@ -11,6 +11,7 @@ endif()
 option(TRUSMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TRUSMESH_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(TRUSMESH_BUILD_STUDIO "Build the Qt/VTK studio (needs Qt5 and VTK's Qt module)" ON)
+option(TRUSMESH_BUILD_PYTHON "Build the Python module (pybind11; docs/python.md)" ON)
 # Checking builds (scripts/sanitize.sh, scripts/fuzz.sh; docs/formats.md
 # "Fuzzing and sanitizers"), each in its own build folder:
 option(TRUSMESH_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
@@ -42,6 +43,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 #              geometry < session < tools | assist | synthetic < study
 #   io      -> core, VTK, ITK, nlohmann-json, no Qt
 #   app     -> everything, the only place that knows Qt
+if(TRUSMESH_BUILD_PYTHON AND NOT TRUSMESH_SANITIZE)
+  # The libraries also go into the Python module (a shared object).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 add_subdirectory(vspring)
 add_subdirectory(core)
 add_subdirectory(io)
@@ -50,6 +55,13 @@ add_subdirectory(app)
 if(TRUSMESH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TRUSMESH_BUILD_PYTHON AND NOT TRUSMESH_SANITIZE)
+  # Debian's interpreter, whose numpy and pytest come from apt (scripts/deps.sh).
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  add_subdirectory(python)
 endif()
 if(TRUSMESH_BUILD_BENCH)
   add_subdirectory(bench)

@@ -21,6 +21,27 @@ nlohmann::ordered_json conflicts_json(const std::vector<vspring::Conflict>& conf
   return out;
 }
 
+nlohmann::ordered_json mesh_check_json(const MeshCheck& c) {
+  const vspring::MeshStats& s = c.stats;
+  nlohmann::ordered_json j;
+  j["vertices"] = s.vertices;
+  j["triangles"] = s.faces;
+  j["edges"] = s.edges;
+  j["boundary_edges"] = s.boundary_edges;
+  j["nonmanifold_edges"] = s.nonmanifold_edges;
+  j["misoriented_edges"] = s.misoriented_edges;
+  j["manifold"] = s.closed_manifold;
+  j["consistently_oriented"] = s.consistently_oriented;
+  j["outward"] = s.outward;
+  j["euler"] = s.euler;
+  j["watertight"] = s.watertight();
+  j["self_intersections"] = c.self_intersections;
+  j["volume_ml"] = s.volume_ml();
+  j["area_mm2"] = s.area_mm2;
+  j["valid"] = c.ok();
+  return j;
+}
+
 namespace {
 /// A number, or null where it is not one (JSON has no NaN).
 nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); }

@@ -21,6 +21,12 @@ nlohmann::ordered_json fit_report_json(const Session& session, const vspring::Fi
                                        const vspring::FitResult& result, const MeshCheck& check,
                                        const std::string& prior_name);
 
+/// A mesh's check, as `trusmesh check --json` prints it (without "mesh"):
+/// vertices, triangles, edges, boundary/nonmanifold/misoriented edges,
+/// manifold, consistently_oriented, outward, euler, watertight,
+/// self_intersections, volume_ml, area_mm2, valid.
+nlohmann::ordered_json mesh_check_json(const MeshCheck& check);
+
 /// "conflicts": [{"contours": [id_a, id_b], "gap_mm", "at": [x, y, z],
 /// "downweighted": id, "points": [first, last]}], largest gap first.
 nlohmann::ordered_json conflicts_json(const std::vector<vspring::Conflict>& conflicts);

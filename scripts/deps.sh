@@ -18,6 +18,8 @@ PACKAGES=(
   gnuplot-nox
   # GUI tests: a real X server with Mesa's software OpenGL
   xvfb xauth libgl1-mesa-dri
+  # the Python module (python/, docs/python.md) and its tests
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 # `deps.sh checks`: also what scripts/fuzz.sh and scripts/sanitize.sh need:
 # Clang and its runtimes for the fuzzers (libFuzzer, ASan, UBSan:

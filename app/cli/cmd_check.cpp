@@ -1,6 +1,7 @@
 // `trusmesh check MESH`: topology, orientation, self-intersections, volume
 // and area of a mesh file.
 #include "app/cli/commands.h"
+#include "io/fit_report.h"
 
 #include "core/geometry/mesh_check.h"
 #include "io/mesh_io.h"
@@ -38,24 +39,9 @@ void print_text(const std::string& path, const MeshCheck& c) {
 }
 
 void print_json(const std::string& path, const MeshCheck& c) {
-  const vspring::MeshStats& s = c.stats;
   nlohmann::ordered_json j;
   j["mesh"] = path;
-  j["vertices"] = s.vertices;
-  j["triangles"] = s.faces;
-  j["edges"] = s.edges;
-  j["boundary_edges"] = s.boundary_edges;
-  j["nonmanifold_edges"] = s.nonmanifold_edges;
-  j["misoriented_edges"] = s.misoriented_edges;
-  j["manifold"] = s.closed_manifold;
-  j["consistently_oriented"] = s.consistently_oriented;
-  j["outward"] = s.outward;
-  j["euler"] = s.euler;
-  j["watertight"] = s.watertight();
-  j["self_intersections"] = c.self_intersections;
-  j["volume_ml"] = s.volume_ml();
-  j["area_mm2"] = s.area_mm2;
-  j["valid"] = c.ok();
+  j.update(io::mesh_check_json(c));
   std::cout << j.dump(2) << std::endl;
 }
 
