@@ -82,32 +82,6 @@ void BM_WarmRefit(benchmark::State& state) {
 }
 BENCHMARK(BM_WarmRefit)->Unit(benchmark::kMillisecond);
 
-/// Exactly n scheme-3 contours (1–2 arcs per plane, the first n kept).
-std::vector<vspring::Contour> partial_n(int n, unsigned seed) {
-  static const vspring::TriMesh truth = trusmesh::shape_mesh(trusmesh::prostate_like_shape({10, -20, 35}), 64);
-  trusmesh::SampleOptions s;
-  s.scheme = trusmesh::Scheme::ObliquePartial;
-  s.count = n;
-  s.seed = seed;
-  trusmesh::Session session;
-  session.contours = trusmesh::sample_contours(truth, s);
-  session.contours.resize(std::min<size_t>(session.contours.size(), static_cast<size_t>(n)));
-  return trusmesh::to_fit_input(session);
-}
-
-// The issue's case: 30 partial contours, default options (hand-drawn sigma),
-// levels 0 (384 quads) and 1 (1,536 quads).
-void BM_Fit30Partial(benchmark::State& state) {
-  const auto cs = partial_n(30, 1);
-  vspring::FitOptions o;
-  o.levels = static_cast<int>(state.range(0));
-  vspring::FitResult r;
-  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
-  report(state, r, cs);
-  state.counters["converged"] = r.report.converged;
-}
-BENCHMARK(BM_Fit30Partial)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-
 // Issue 20: the same on several shapes, never one (arg 0: shape; 1: levels):
 // 0 the prostate-like shape, 1 a rotated 45 x 35 x 30 mm ellipsoid, 2 a
 // lobed BPH-like shape, 3 a 40 mm sphere; clean, sigma estimated.
@@ -134,6 +108,19 @@ std::vector<vspring::Contour> partial_on(int shape, int n) {
   return trusmesh::to_fit_input(session);
 }
 
+// The issue's case: 30 partial contours, default options (hand-drawn sigma),
+// levels 0 (384 quads) and 1 (1,536 quads).
+void BM_Fit30Partial(benchmark::State& state) {
+  const auto cs = partial_on(0, 30);
+  vspring::FitOptions o;
+  o.levels = static_cast<int>(state.range(0));
+  vspring::FitResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = vspring::fit_contours(cs, o));
+  report(state, r, cs);
+  state.counters["converged"] = r.report.converged;
+}
+BENCHMARK(BM_Fit30Partial)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 void BM_Fit30PartialShapes(benchmark::State& state) {
   const auto cs = partial_on(static_cast<int>(state.range(0)), 30);
   vspring::FitOptions o;
@@ -153,7 +140,7 @@ BENCHMARK(BM_Fit30PartialShapes)
 // fit without it. 10 and 30 partial contours at the default 1,536 quads,
 // prior off (arg 1 = 0) and on (1).
 void BM_FitPrior(benchmark::State& state) {
-  const auto cs = partial_n(static_cast<int>(state.range(0)), 1);
+  const auto cs = partial_on(0, static_cast<int>(state.range(0)));
   vspring::FitOptions o;
   if (state.range(1)) o.prior = trusmesh::io::shipped_prior();
   vspring::FitResult r;
@@ -189,7 +176,7 @@ BENCHMARK(BM_FitDense15Closed)->Unit(benchmark::kMillisecond);
 
 // Warm refit after one new contour at 384 quads (levels 0), 30 contours.
 void BM_WarmRefit384(benchmark::State& state) {
-  auto cs = partial_n(30, 1);
+  auto cs = partial_on(0, 30);
   vspring::FitOptions o;
   o.levels = 0;
   vspring::FitResult r;

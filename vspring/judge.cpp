@@ -171,12 +171,18 @@ void summarise_stretches(const Problem& pb, const std::vector<Contour>& contours
     const auto low = [&](int p) { return w[static_cast<size_t>(p)] < kSetAsideReportWeight; };
     const auto off = [&](int p) { return d[static_cast<size_t>(p)] > far && !low(p); };
     const std::vector<double>& ia = S.input_arc[c];
+    // Where a stretch is and how far its points are from the surface.
+    const auto place = [&](auto& e, const std::pair<int, int>& r) {
+      e.contour = pb.ids[c];
+      e.index = static_cast<int>(c);
+      e.first_point = r.first;
+      e.last_point = r.second;
+      for (int p = 0; p < n; ++p)
+        if (in_run(p, r)) e.distance_mm = std::max(e.distance_mm, d[static_cast<size_t>(p)]);
+    };
     for (const auto& r : runs_of(n, contours[c].closed, low)) {
       SetAside a;
-      a.contour = pb.ids[c];
-      a.index = static_cast<int>(c);
-      a.first_point = r.first;
-      a.last_point = r.second;
+      place(a, r);
       std::set<int> against;
       // A crossing counts for the stretch if it lies within the contested
       // arc of one of its points.
@@ -186,8 +192,6 @@ void summarise_stretches(const Problem& pb, const std::vector<Contour>& contours
           if (in_run(p, r) && std::abs(ia[static_cast<size_t>(p)] - at) <= kContestArcMm) return true;
         return false;
       };
-      for (int p = 0; p < n; ++p)
-        if (in_run(p, r)) a.distance_mm = std::max(a.distance_mm, d[static_cast<size_t>(p)]);
       for (const CrossingGap& x : disagreements) {
         if (static_cast<size_t>(x.a) == c && near_run(x.sample_a)) {
           against.insert(pb.ids[static_cast<size_t>(x.b)]);
@@ -207,12 +211,7 @@ void summarise_stretches(const Problem& pb, const std::vector<Contour>& contours
     }
     for (const auto& r : runs_of(n, contours[c].closed, off)) {
       NotReached u;
-      u.contour = pb.ids[c];
-      u.index = static_cast<int>(c);
-      u.first_point = r.first;
-      u.last_point = r.second;
-      for (int p = 0; p < n; ++p)
-        if (in_run(p, r)) u.distance_mm = std::max(u.distance_mm, d[static_cast<size_t>(p)]);
+      place(u, r);
       // The template's quads are about edge_mm across; a bend sharper than
       // they allow, or a bulge narrower than a few of them, is cut.
       if (o.levels < 3) {
