@@ -123,13 +123,12 @@ bool grazing(const PlaneFit& a, const PlaneFit& b, const Eigen::Vector3d& nrm) {
 /// (mutual nearest neighbours). Where contour a meets plane b twice and
 /// contour b covers only one of the two places, the other crossing of a has
 /// no partner (it would be compared with another boundary point).
-const Crossing* mutual_nearest(const Crossing& ca, const std::vector<Crossing>& xa, const std::vector<Crossing>& xb,
-                               double min_facing_cos = 0.0) {
-  const auto nearest = [min_facing_cos](const Crossing& from, const std::vector<Crossing>& among) {
+const Crossing* mutual_nearest(const Crossing& ca, const std::vector<Crossing>& xa, const std::vector<Crossing>& xb) {
+  const auto nearest = [](const Crossing& from, const std::vector<Crossing>& among) {
     const Crossing* best = nullptr;
     double dmin = std::numeric_limits<double>::infinity();
     for (const Crossing& c : among) {
-      if (from.surface_normal.dot(c.surface_normal) <= min_facing_cos) continue;
+      if (from.surface_normal.dot(c.surface_normal) <= 0) continue;
       const double d = (from.x - c.x).norm();
       if (d < dmin) { dmin = d; best = &c; }
     }
@@ -234,8 +233,7 @@ std::vector<CrossingConflict> find_crossing_conflicts(const ConflictInput& in) {
   return out;
 }
 
-std::vector<CrossingGap> crossing_gaps(const Points& Q, const Samples& samples, const Points& normal, double window_mm,
-                                       double min_facing_cos) {
+std::vector<CrossingGap> crossing_gaps(const Points& Q, const Samples& samples, const Points& normal, double window_mm) {
   const size_t nc = samples.offsets.size() - 1;
   std::vector<PlaneFit> planes(nc);
   for (size_t c = 0; c < nc; ++c) {
@@ -252,7 +250,7 @@ std::vector<CrossingGap> crossing_gaps(const Points& Q, const Samples& samples, 
       // Each crossing of a with the nearest facing crossing of b: the same
       // boundary point drawn twice (as in find_crossing_conflicts).
       for (const Crossing& ca : xa) {
-        const Crossing* near = mutual_nearest(ca, xa, xb, min_facing_cos);
+        const Crossing* near = mutual_nearest(ca, xa, xb);
         const double dmin = near ? (ca.x - near->x).norm() : std::numeric_limits<double>::infinity();
         if (!near || dmin > window_mm) continue;
         const Eigen::Vector3d nrm = ca.tangent.cross(near->tangent);

@@ -69,13 +69,9 @@ struct CrossingGap {
 };
 /// Every crossing of every pair of contours drawn on two different planes,
 /// each crossing of a matched with the crossing of b within window_mm that
-/// is its mutual nearest one facing the same way: `normal` is a unit outward
-/// normal per sample, of any surface near the contours, and the two normals
-/// must agree to a cosine above min_facing_cos (0: the same side; with the
-/// fitted surface's normals 0.5 tells apart two boundary points of a
-/// concave stretch).
-std::vector<CrossingGap> crossing_gaps(const Points& Q, const Samples& samples, const Points& normal, double window_mm,
-                                       double min_facing_cos = 0.0);
+/// is its mutual nearest one facing the same way (`normal`: a unit outward
+/// normal per sample, of any surface near the contours).
+std::vector<CrossingGap> crossing_gaps(const Points& Q, const Samples& samples, const Points& normal, double window_mm);
 
 /// The drawn points (0-based indices into the contour's input points)
 /// spanning samples [s0, s1] of contour c: the last drawn point at or

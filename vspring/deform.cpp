@@ -231,13 +231,9 @@ FitResult run_fit(const std::vector<Contour>& contours, const FitOptions& o, con
   for (size_t c = 0; c < contours.size(); ++c) {
     const int a = pb.samples.offsets[c], b = pb.samples.offsets[c + 1];
     if (b > a) rep.contour_weights[c] = rho.segment(a, b - a).mean();
-    const std::vector<double>& ia = pb.samples.input_arc[c];
-    rep.point_weights[c].resize(ia.size());
-    int k = a;
-    for (size_t p = 0; p < ia.size(); ++p) {
-      while (k + 1 < b && std::abs(pb.samples.arc[static_cast<size_t>(k) + 1] - ia[p]) <= std::abs(pb.samples.arc[static_cast<size_t>(k)] - ia[p])) ++k;
-      rep.point_weights[c][p] = rho(k);
-    }
+    const std::vector<int> nearest = nearest_samples(pb.samples, c);
+    rep.point_weights[c].resize(nearest.size());
+    for (size_t p = 0; p < nearest.size(); ++p) rep.point_weights[c][p] = rho(nearest[p]);
   }
   if (o.robust) {
     detail::ConflictInput ci{pb.Q, pb.samples, signed_dist, rho, normals, pb.contour_sigma, pb.ids, o.consensus_window_mm,

@@ -79,6 +79,9 @@ struct Problem {
   /// gap exceeds the pair's threshold; mark_contested): only there may a
   /// robust weight fall below 1. 0 elsewhere.
   Eigen::VectorXd contested;
+  /// The crossings beyond their pair's conflict threshold (mark_contested);
+  /// the report's set-aside entries name them.
+  std::vector<CrossingGap> contradictions;
   std::vector<double> contour_sigma;
   std::vector<bool> sigma_stated;  ///< per contour: its own uncertainty_mm (not the fit's default)
   std::vector<int> ids;
@@ -97,6 +100,9 @@ int contour_id(const std::vector<Contour>& contours, size_t c);
 Problem make_problem(const std::vector<Contour>& contours, const FitOptions& o);
 /// Gives contour c the sigma `sigma_mm` (data weights and robust scales).
 void set_contour_sigma(Problem& pb, size_t c, double sigma_mm, const FitOptions& o);
+/// Per drawn point of contour c: its nearest sample along the arc (global
+/// sample index), how a drawn point takes a sample's weight or closest point.
+std::vector<int> nearest_samples(const Samples& s, size_t c);
 /// The samples that count (data weight and set-aside weight > 0).
 std::vector<Eigen::Index> counting_samples(const Problem& pb);
 
@@ -131,8 +137,9 @@ UncertaintyEstimate estimate_uncertainty(const Problem& pb, const std::vector<Co
 /// max(robust_scale_mm, kConflictSigmas sqrt(sigma_a^2 + sigma_b^2)): where
 /// one contour contradicts another.
 std::vector<CrossingGap> contradictions(const Problem& pb, const FitOptions& o);
-/// Fills pb.contested: the samples within kContestArcMm of arc of a
-/// contradiction, on both contours. Returns how many samples are contested.
+/// Fills pb.contradictions, and pb.contested: the samples within
+/// kContestArcMm of arc of a contradiction, on both contours. Returns how
+/// many samples are contested.
 int mark_contested(Problem& pb, const FitOptions& o);
 /// Contested samples keep this arc length (mm) either side of the crossing.
 constexpr double kContestArcMm = 10.0;

@@ -124,17 +124,8 @@ std::vector<std::pair<int, int>> runs_of(int n, bool closed, Pred in) {
 /// a brute-force nearest vertex (10 ms at 1,536 quads and 3,000 points).
 std::vector<double> drawn_distances(const QuadMesh& m, const Topology& topo, const Problem& pb, size_t c, const Points& P,
                                     const Assignment& asg) {
-  const Samples& S = pb.samples;
-  const int a = S.offsets[c], b = S.offsets[c + 1];
-  const std::vector<double>& ia = S.input_arc[c];
   Assignment pa;
-  pa.hint.resize(static_cast<size_t>(P.rows()));
-  int k = a;
-  for (Eigen::Index p = 0; p < P.rows(); ++p) {
-    const double at = ia[static_cast<size_t>(p)];
-    while (k + 1 < b && std::abs(S.arc[static_cast<size_t>(k) + 1] - at) <= std::abs(S.arc[static_cast<size_t>(k)] - at)) ++k;
-    pa.hint[static_cast<size_t>(p)] = asg.hint[static_cast<size_t>(k)];
-  }
+  for (int k : nearest_samples(pb.samples, c)) pa.hint.push_back(asg.hint[static_cast<size_t>(k)]);
   assign(m, topo, P, pa);
   std::vector<double> d(static_cast<size_t>(P.rows()));
   for (Eigen::Index p = 0; p < P.rows(); ++p) {
@@ -159,8 +150,8 @@ void summarise_stretches(const Problem& pb, const std::vector<Contour>& contours
   topo.adj = vertex_neighbors(m.F, static_cast<int>(m.V.rows()));
   retriangulate(m, topo);
   const double edge_mm = mean_edge_length(m, topo.adj);
-  // Who disagrees with whom, where (as mark_contested has it).
-  const std::vector<CrossingGap> disagreements = contradictions(pb, o);
+  // Who disagrees with whom, where (as mark_contested found it).
+  const std::vector<CrossingGap>& disagreements = pb.contradictions;
   for (size_t c = 0; c < nc; ++c) {
     const int n = static_cast<int>(contours[c].points.rows());
     if (n == 0) continue;

@@ -127,6 +127,18 @@ Problem make_problem(const std::vector<Contour>& contours, const FitOptions& o) 
   return pb;
 }
 
+std::vector<int> nearest_samples(const Samples& s, size_t c) {
+  const int a = s.offsets[c], b = s.offsets[c + 1];
+  const std::vector<double>& ia = s.input_arc[c];
+  std::vector<int> out(ia.size(), a);
+  int k = a;
+  for (size_t p = 0; p < ia.size(); ++p) {
+    while (k + 1 < b && std::abs(s.arc[static_cast<size_t>(k) + 1] - ia[p]) <= std::abs(s.arc[static_cast<size_t>(k)] - ia[p])) ++k;
+    out[p] = k;
+  }
+  return out;
+}
+
 std::vector<Eigen::Index> counting_samples(const Problem& pb) {
   std::vector<Eigen::Index> kept;
   for (Eigen::Index q = 0; q < pb.Q.rows(); ++q)

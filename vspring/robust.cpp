@@ -117,9 +117,10 @@ std::vector<CrossingGap> contradictions(const Problem& pb, const FitOptions& o) 
 
 int mark_contested(Problem& pb, const FitOptions& o) {
   pb.contested = Eigen::VectorXd::Zero(pb.Q.rows());
+  pb.contradictions.clear();
   if (!o.robust) return 0;
-  const std::vector<CrossingGap> gaps = contradictions(pb, o);
-  for (const CrossingGap& x : gaps) {
+  pb.contradictions = contradictions(pb, o);
+  for (const CrossingGap& x : pb.contradictions) {
     const size_t a = static_cast<size_t>(x.a), b = static_cast<size_t>(x.b);
     mark_around(pb, a, x.sample_a, kContestArcMm, pb.contested);
     mark_around(pb, b, x.sample_b, kContestArcMm, pb.contested);
